@@ -1,0 +1,45 @@
+// granular: one executable, one verb per model (README, "Command line").
+#include <cstdio>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "atomic_file.hpp"
+#include "commands.hpp"
+#include "engine.hpp"
+#include "exit_codes.hpp"
+#include "scene.hpp"
+
+int main(int argc, char** argv) {
+  using namespace granular;
+  CLI::App cli{"granular: frictional granular fluids heated by white noise"};
+  cli.require_subcommand(1);
+  std::map<std::string, app::Command> commands;
+  commands["run"] = app::add_run_command(cli);
+  commands["predict"] = app::add_predict_command(cli);
+  commands["dsmc"] = app::add_dsmc_command(cli);
+  commands["sde"] = app::add_sde_command(cli);
+  commands["bench"] = app::add_bench_command(cli);
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = cli.exit(e);
+    return code == 0 ? app::kOk : app::kBadInput;
+  }
+  try {
+    for (const CLI::App* sub : cli.get_subcommands()) return commands.at(sub->get_name())();
+  } catch (const scene::SceneError& e) {
+    fmt::print(stderr, "granular: scene error: {}\n", e.what());
+    return app::kBadInput;
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "granular: invalid input: {}\n", e.what());
+    return app::kBadInput;
+  } catch (const md::NumericalError& e) {
+    fmt::print(stderr, "granular: numerical failure: {}\n", e.what());
+    return app::kNumerical;
+  } catch (const io::IoError& e) {
+    fmt::print(stderr, "granular: i/o error: {}\n", e.what());
+    return app::kIo;
+  }
+  return app::kBadInput;
+}

@@ -1,0 +1,130 @@
+// granular run SCENE.toml [-o RUNDIR] [--threads N] | granular run --resume RUNDIR
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include "atomic_file.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+#include "run_directory.hpp"
+#include "scene.hpp"
+#include "simulation.hpp"
+
+namespace granular::app {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void request_stop(int) { g_stop.store(true); }
+
+std::string format_duration(double s) {
+  if (s >= 3600) return fmt::format("{}h{:02}m", static_cast<int>(s / 3600), static_cast<int>(s / 60) % 60);
+  if (s >= 60) return fmt::format("{}m{:02}s", static_cast<int>(s / 60), static_cast<int>(s) % 60);
+  return fmt::format("{:.0f}s", s);
+}
+
+// On a terminal: one line rewritten in place. Otherwise a plain log line every 10 s.
+std::function<void(const md::Progress&)> progress_printer() {
+  const bool tty = ::isatty(STDERR_FILENO);
+  auto last_log = std::make_shared<double>(-1e9);
+  return [tty, last_log](const md::Progress& p) {
+    const double frac = p.time / p.end_time;
+    const double eta = frac > 0 ? p.wall_seconds * (1 - frac) / frac : 0;
+    const std::string line = fmt::format("t = {:.4g} / {:.4g} ({:3.0f}%)  ETA {}  {:.3g} atom-steps/s",
+                                         p.time, p.end_time, 100 * frac, format_duration(eta),
+                                         p.atom_steps_per_second);
+    if (tty) {
+      fmt::print(stderr, "\r{:<78}", line);
+    } else if (p.wall_seconds - *last_log >= 10.0) {
+      *last_log = p.wall_seconds;
+      fmt::print(stderr, "granular: {}\n", line);
+    }
+  };
+}
+
+void print_summary_table(const md::Simulation& sim, const md::RunOutcome& outcome,
+                         const std::string& dir) {
+  const md::Engine& e = sim.engine();
+  const double n = static_cast<double>(e.particles().size());
+  const double kin = e.kinetic_energy();
+  fmt::print("\n{:<28}{}\n", "run directory", dir);
+  fmt::print("{:<28}{}\n", "particles", e.particles().size());
+  fmt::print("{:<28}{:.4g}\n", "simulated time", e.time());
+  fmt::print("{:<28}{:.4g}\n", "final temperature T", 2 * kin / 3);
+  fmt::print("{:<28}{:.4g}\n", "E_kin + E_pot per particle", kin + e.potential_energy());
+  fmt::print("{:<28}{:.4g}\n", "W_friction per particle", e.friction_work());
+  fmt::print("{:<28}{:.4g}\n", "W_heating per particle", e.heating_work());
+  fmt::print("{:<28}{}\n", "neighbour-list builds", e.neighbor_list().builds());
+  fmt::print("{:<28}{:.1f} s (+{:.1f} s relaxation)\n", "wall time", outcome.wall_seconds,
+             sim.relax_wall_seconds());
+  fmt::print("{:<28}{:.3g}\n", "atom-steps per second",
+             n * static_cast<double>(outcome.steps) / std::max(outcome.wall_seconds, 1e-9));
+}
+
+}  // namespace
+
+Command add_run_command(CLI::App& cli) {
+  auto* cmd = cli.add_subcommand("run", "Full MD of a scene (default: the embedded demo scene)");
+  struct Options {
+    std::string scene, out, resume;
+    int threads = 0;
+  };
+  auto opt = std::make_shared<Options>();
+  cmd->add_option("scene", opt->scene, "scene file (TOML); omitted: the embedded default scene");
+  cmd->add_option("-o,--output", opt->out, "run directory (default: runs/<scene name>)");
+  cmd->add_option("--resume", opt->resume, "continue the run in this directory from its checkpoint");
+  cmd->add_option("--threads", opt->threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::Range(1, 1024));
+  return [opt]() -> int {
+    if (opt->threads > 0) omp_set_num_threads(opt->threads);
+    const int threads = omp_get_max_threads();
+    scene::Scene s;
+    std::string dir;
+    bool resume = !opt->resume.empty();
+    if (resume) {
+      dir = opt->resume;
+      s = scene::load_scene(dir + "/scene.toml");
+    } else {
+      s = opt->scene.empty() ? scene::parse_scene(scene::default_scene_toml(), "<default scene>")
+                             : scene::load_scene(opt->scene);
+      dir = !opt->out.empty() ? opt->out
+            : opt->scene.empty()
+                ? "runs/default"
+                : "runs/" + std::filesystem::path(opt->scene).stem().string();
+      switch (md::prepare_run_directory(dir, scene::to_toml(s))) {
+        case md::RunDirectoryState::kComplete:
+          fmt::print("granular: '{}' already holds this complete run; nothing to do\n", dir);
+          return kOk;
+        case md::RunDirectoryState::kIncomplete:
+          if (!std::filesystem::exists(dir + "/checkpoint.bin")) break;  // died before any: redo
+          fmt::print(stderr, "granular: '{}' holds an unfinished run of this scene; continue it "
+                     "with: granular run --resume {}\n", dir, dir);
+          return kBadInput;
+        case md::RunDirectoryState::kFresh:
+          break;
+      }
+    }
+    std::signal(SIGINT, request_stop);
+    std::signal(SIGTERM, request_stop);
+    fmt::print(stderr, "granular: N = {}, phi = {:g}, L = {:.4g}, {} thread(s){}\n",
+               s.system.particles, s.system.volume_fraction, s.box_length(), threads,
+               resume ? ", resuming" : "");
+    md::Simulation sim = resume ? md::Simulation::resume(s, dir) : md::Simulation(s, dir);
+    const md::RunOutcome outcome = sim.run(progress_printer(), &g_stop);
+    if (::isatty(STDERR_FILENO)) fmt::print(stderr, "\n");
+    if (!outcome.complete) {
+      fmt::print(stderr, "granular: stopped at t = {:.6g}; checkpoint written. Resume with: "
+                 "granular run --resume {}\n", sim.engine().time(), dir);
+      return kInterrupted;
+    }
+    md::write_summary(sim, s, dir, outcome, threads);
+    print_summary_table(sim, outcome, dir);
+    return kOk;
+  };
+}
+
+}  // namespace granular::app

@@ -1,0 +1,74 @@
+// Counter-based random numbers (Philox4x64-10). A draw is a pure function of
+// (seed, stream, counter words), so results do not depend on thread count, loop order or restarts.
+// Every stream id of the project is listed here, once.
+#pragma once
+
+#include <cstdint>
+
+#include <Random123/philox.h>
+
+namespace granular {
+
+enum class Stream : std::uint64_t {
+  kLatticeVacancies = 1,
+  kInitialVelocities = 2,
+  kWhiteNoise = 3,
+  kDsmcCollisions = 10,
+  kDsmcNoise = 11,
+  kSdeNoise = 20,
+};
+
+using Philox = r123::Philox4x64;
+
+// Maps 64 random bits to a double uniform in [0, 1), 53 bits of mantissa.
+inline double to_unit(std::uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
+
+// Four uniform doubles in [0, 1) for counter (a, b).
+inline Philox::ctr_type philox_block(std::uint64_t seed, Stream stream, std::uint64_t a,
+                                     std::uint64_t b) {
+  Philox rng;
+  const Philox::key_type key = {{seed, static_cast<std::uint64_t>(stream)}};
+  const Philox::ctr_type counter = {{a, b, 0, 0}};
+  return rng(counter, key);
+}
+
+// A sequential generator on top of Philox, for serial algorithms (placement, DSMC, SDE walkers):
+// each instance is one (seed, stream, lane) and walks its counter.
+class SequentialRng {
+ public:
+  SequentialRng(std::uint64_t seed, Stream stream, std::uint64_t lane = 0)
+      : key_{{seed, static_cast<std::uint64_t>(stream)}}, counter_{{0, lane, 0, 0}} {}
+
+  double uniform() {
+    if (next_ == 4) refill();
+    return to_unit(block_.v[next_++]);
+  }
+  std::uint64_t bits() {
+    if (next_ == 4) refill();
+    return block_.v[next_++];
+  }
+  // Uniform integer in [0, n), by Lemire's multiply-shift (bias < n / 2^64, negligible here).
+  std::uint64_t below(std::uint64_t n) {
+    __extension__ using u128 = unsigned __int128;
+    return static_cast<std::uint64_t>((static_cast<u128>(bits()) * n) >> 64);
+  }
+  // Standard normal by the Box-Muller transform, both outputs used.
+  double normal();
+
+  std::uint64_t position() const { return counter_.v[0] * 4 + next_; }
+
+ private:
+  void refill() {
+    block_ = Philox{}(counter_, key_);
+    ++counter_.v[0];
+    next_ = 0;
+  }
+  Philox::key_type key_;
+  Philox::ctr_type counter_;
+  Philox::ctr_type block_{};
+  int next_ = 4;
+  bool has_spare_ = false;
+  double spare_ = 0.0;
+};
+
+}  // namespace granular

@@ -1,0 +1,156 @@
+#include "engine.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+
+#include "reduction.hpp"
+
+namespace granular::md {
+namespace {
+
+template <class Law>
+class PairForceWith final : public PairForce {
+ public:
+  PairForceWith(ShellPotential shell, Law law) : shell_(shell), law_(law) {}
+  CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box) const override {
+    return compute_pair_forces(p, list, box, shell_, law_);
+  }
+  const char* name() const override { return Law::kName; }
+
+ private:
+  ShellPotential shell_;
+  Law law_;
+};
+
+}  // namespace
+
+std::unique_ptr<PairForce> make_pair_force(const Physics& physics) {
+  if (physics.mu && *physics.mu > 0.0)
+    return std::make_unique<PairForceWith<SolidFriction>>(physics.shell,
+                                                          SolidFriction{*physics.mu, physics.dt});
+  return std::make_unique<PairForceWith<Frictionless>>(physics.shell, Frictionless{});
+}
+
+Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first_step)
+    : particles_(std::move(particles)),
+      box_(box),
+      physics_(physics),
+      list_(physics.shell.R2, physics.skin),
+      force_(make_pair_force(physics)),
+      step_(first_step) {
+  if (physics_.xi && *physics_.xi > 0.0) heating_.emplace(*physics_.xi, physics_.dt, physics_.seed);
+  list_.rebuild(particles_, box_);
+  compute_forces();
+  // Work is counted from the state handed in: the force evaluation that sets up the first
+  // half-kick books no work of its own.
+  std::fill(particles_.friction_work.begin(), particles_.friction_work.end(), 0.0);
+}
+
+Engine::Engine(NoSetup, Particles particles, Box box, Physics physics)
+    : particles_(std::move(particles)),
+      box_(box),
+      physics_(physics),
+      list_(physics.shell.R2, physics.skin),
+      force_(make_pair_force(physics)) {
+  if (physics_.xi && *physics_.xi > 0.0) heating_.emplace(*physics_.xi, physics_.dt, physics_.seed);
+}
+
+Engine::Saved Engine::save() const {
+  return {particles_, step_, heating_work_, random_draws(), list_.reference_x(),
+          list_.reference_y(), list_.reference_z()};
+}
+
+std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
+  std::unique_ptr<Engine> e(new Engine(NoSetup{}, std::move(saved.particles), box, physics));
+  e->step_ = saved.step;
+  e->heating_work_ = saved.heating_work_total;
+  if (e->heating_) e->heating_->set_draws(saved.random_draws);
+  e->list_.restore(e->particles_, box, std::move(saved.list_x), std::move(saved.list_y),
+                   std::move(saved.list_z));
+  return e;
+}
+
+void Engine::compute_forces() {
+  const CoreOverlap overlap = force_->compute(particles_, list_, box_);
+  if (overlap.found) {
+    const double T = 2.0 * kinetic_energy() / 3.0;
+    throw NumericalError(fmt::format(
+        "step {} (t = {:.6g}): particles {} and {} are at r = {:.6g}, inside the hard core R1 = "
+        "{:g}, where the force is undefined. The step dt = {:g} is too large for this temperature "
+        "(T = {:.4g}): reduce [run] dt",
+        step_, time(), overlap.tag_i, overlap.tag_j, overlap.r, physics_.shell.R1, physics_.dt,
+        T));
+  }
+}
+
+void Engine::step() {
+  Particles& p = particles_;
+  const std::size_t n = p.size();
+  const double dt = physics_.dt, half = 0.5 * dt;
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    p.vx[i] += half * p.fx[i];
+    p.vy[i] += half * p.fy[i];
+    p.vz[i] += half * p.fz[i];
+    p.x[i] += dt * p.vx[i];
+    p.y[i] += dt * p.vy[i];
+    p.z[i] += dt * p.vz[i];
+    p.ix[i] += box_.wrap(p.x[i]);
+    p.iy[i] += box_.wrap(p.y[i]);
+    p.iz[i] += box_.wrap(p.z[i]);
+  }
+  if (list_.needs_rebuild(p, box_)) list_.rebuild(p, box_);
+  ++step_;
+  compute_forces();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    p.vx[i] += half * p.fx[i];
+    p.vy[i] += half * p.fy[i];
+    p.vz[i] += half * p.fz[i];
+  }
+  if (heating_) heating_work_ += heating_->apply(p, step_);
+}
+
+double Engine::kinetic_energy() const {
+  const Particles& p = particles_;
+  const auto s = deterministic_sum<1>(p.size(), [&](std::size_t i, std::array<double, 1>& a) {
+    a[0] += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
+  });
+  return 0.5 * s[0] / static_cast<double>(p.size());
+}
+
+double Engine::potential_energy() const {
+  return potential_energy_per_particle(particles_, list_, box_, physics_.shell);
+}
+
+double Engine::friction_work() const {
+  const Particles& p = particles_;
+  const auto s = deterministic_sum<1>(
+      p.size(), [&](std::size_t i, std::array<double, 1>& a) { a[0] += p.friction_work[i]; });
+  return s[0] / static_cast<double>(p.size());
+}
+
+std::vector<std::string> Engine::operations() const {
+  std::vector<std::string> ops{"velocity_verlet", std::string("pair:") + force_->name()};
+  if (heating_) ops.emplace_back("white_noise_heating");
+  return ops;
+}
+
+double potential_energy_per_particle(const Particles& p, const NeighborList& list, const Box& box,
+                                     const ShellPotential& shell) {
+  const double R2sq = shell.R2 * shell.R2;
+  const auto s = deterministic_sum<1>(p.size(), [&](std::size_t i, std::array<double, 1>& a) {
+    for (std::int32_t k = 0; k < list.count(i); ++k) {
+      const std::int32_t j = list.neighbors(i)[k];
+      const double dx = box.minimum_image(p.x[i] - p.x[j]);
+      const double dy = box.minimum_image(p.y[i] - p.y[j]);
+      const double dz = box.minimum_image(p.z[i] - p.z[j]);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (r2 < R2sq) a[0] += 0.5 * shell.energy(std::sqrt(r2));  // each pair seen twice
+    }
+  });
+  return s[0] / static_cast<double>(p.size());
+}
+
+}  // namespace granular::md

@@ -1,0 +1,106 @@
+// The MD engine: state, neighbour list, one pair-force kernel and (if the scene heats) the
+// white-noise updater, advanced by velocity Verlet. It is built from the scene's physics alone;
+// what the scene leaves out is never constructed, so it costs nothing on the hot path.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "box.hpp"
+#include "contact_laws.hpp"
+#include "heating.hpp"
+#include "neighbor_list.hpp"
+#include "pair_forces.hpp"
+#include "particles.hpp"
+
+namespace granular::md {
+
+// The state cannot be advanced correctly (a pair inside the hard core, a NaN): the message names
+// the step, the particles and what to change.
+class NumericalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Physics {
+  ShellPotential shell{10.0, 1.0, 1.1};
+  std::optional<double> mu;  // friction on if set
+  std::optional<double> xi;  // heating on if set
+  double dt = 0.0005;
+  double skin = 0.15;
+  std::uint64_t seed = 1;
+};
+
+class PairForce {
+ public:
+  virtual ~PairForce() = default;
+  virtual CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box) const = 0;
+  virtual const char* name() const = 0;
+};
+
+std::unique_ptr<PairForce> make_pair_force(const Physics& physics);
+
+class Engine {
+ public:
+  Engine(Particles particles, Box box, Physics physics, std::int64_t first_step = 0);
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  void step();  // one velocity-Verlet step plus heating; throws NumericalError
+  void run_steps(std::int64_t n) {
+    for (std::int64_t k = 0; k < n; ++k) step();
+  }
+
+  Particles& particles() { return particles_; }
+  const Particles& particles() const { return particles_; }
+  const Box& box() const { return box_; }
+  const Physics& physics() const { return physics_; }
+  const NeighborList& neighbor_list() const { return list_; }
+  std::int64_t step_count() const { return step_; }
+  double time() const { return static_cast<double>(step_) * physics_.dt; }
+
+  // Per particle.
+  double kinetic_energy() const;
+  double potential_energy() const;
+  double friction_work() const;  // cumulative energy removed by friction, >= 0
+  double heating_work() const { return heating_work_ / static_cast<double>(particles_.size()); }
+  void set_heating_work_total(double w) { heating_work_ = w; }
+
+  // What this engine was built with: the kernel's name and each updater, for tests and logs.
+  std::vector<std::string> operations() const;
+  std::uint64_t random_draws() const { return heating_ ? heating_->draws() : 0; }
+
+  // Forces for the present state; the engine computes them itself at construction.
+  void compute_forces();
+
+  // A saved engine: `particles` carry their forces, and the list is rebuilt from its reference
+  // positions, so that stepping on is bitwise identical to never having stopped.
+  struct Saved {
+    Particles particles;
+    std::int64_t step = 0;
+    double heating_work_total = 0;
+    std::uint64_t random_draws = 0;
+    std::vector<double> list_x, list_y, list_z;
+  };
+  Saved save() const;
+  static std::unique_ptr<Engine> restore(Saved saved, Box box, Physics physics);
+
+ private:
+  Particles particles_;
+  Box box_;
+  Physics physics_;
+  NeighborList list_;
+  std::unique_ptr<PairForce> force_;
+  std::optional<WhiteNoiseHeating> heating_;
+  std::int64_t step_ = 0;
+  double heating_work_ = 0.0;
+
+  struct NoSetup {};
+  Engine(NoSetup, Particles particles, Box box, Physics physics);
+};
+
+}  // namespace granular::md

@@ -1,0 +1,25 @@
+// The paper's initial state: non-overlapping positions, equal speeds in random directions with
+// zero total momentum, then elastic relaxation (mu = 0, no noise) to Maxwell-Boltzmann.
+//
+// Random sequential insertion jams near phi = 0.38 in 3D, so positions come from an fcc lattice
+// at the scene's phi (nearest-neighbour distance (sqrt(2)/2) (4 pi / (6 phi))^{1/3} R1, which is
+// > R2 up to phi ~ 0.55 and > R1 up to close packing), with random vacancies when N is not 4 n^3.
+// The relaxation then melts it; at high phi the structure should be checked before a state is
+// called a fluid (THEORY.md, section 6).
+#pragma once
+
+#include <cstdint>
+
+#include "box.hpp"
+#include "particles.hpp"
+
+namespace granular::md {
+
+Particles fcc_lattice(std::size_t n, const Box& box, std::uint64_t seed);
+
+// Equal speeds sqrt(3 T) in isotropic random directions, total momentum exactly zero: particles
+// come in pairs with opposite velocities (an odd N's last particle is at rest after removing the
+// mean of the others, which keeps sum v = 0 exactly; T is then rescaled to the target).
+void assign_equal_speeds(Particles& p, double temperature, std::uint64_t seed);
+
+}  // namespace granular::md

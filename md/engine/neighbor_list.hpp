@@ -1,0 +1,60 @@
+// A full Verlet list (each pair stored for both partners) built from a cell list, with a skin.
+// Full rather than half: every particle's force is then summed by one thread in a fixed order,
+// so results are bitwise independent of the thread count, and no force buffers need reducing.
+// The list is rebuilt when some particle has moved more than half the skin since the last build;
+// each rebuild first re-sorts the particles by cell so that neighbours sit close in memory.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "box.hpp"
+#include "particles.hpp"
+
+namespace granular::md {
+
+class NeighborList {
+ public:
+  NeighborList(double interaction_range, double skin);
+
+  // Sorts p by cell and builds the list from the current positions.
+  void rebuild(Particles& p, const Box& box);
+  // Builds from the current order without sorting (used when restoring a saved list).
+  void build_in_place(const Particles& p, const Box& box);
+  bool needs_rebuild(const Particles& p, const Box& box) const;
+  // Recreates the list exactly as it was last built, from the positions it was built at
+  // (checkpoint restore: same neighbours in the same order, hence bitwise-equal forces).
+  void restore(Particles& p, const Box& box, std::vector<double> x0, std::vector<double> y0,
+               std::vector<double> z0);
+  const std::vector<double>& reference_x() const { return x0_; }
+  const std::vector<double>& reference_y() const { return y0_; }
+  const std::vector<double>& reference_z() const { return z0_; }
+
+  const std::int32_t* neighbors(std::size_t i) const { return &list_[i * stride_]; }
+  std::int32_t count(std::size_t i) const { return count_[i]; }
+  std::int64_t builds() const { return builds_; }
+  double list_range() const { return list_range_; }
+  std::size_t total_pairs() const;
+
+ private:
+  struct CellGrid {
+    int per_side = 1;
+    double inv_width = 0.0;
+    std::vector<std::uint32_t> start;  // prefix offsets into `order`, per_side^3 + 1 entries
+    std::vector<std::uint32_t> order;  // particles sorted by cell
+    std::vector<std::uint32_t> cell_of;
+  };
+  void bin(const Particles& p, const Box& box);
+  bool fill(const Particles& p, const Box& box);  // false if some particle overflowed stride_
+
+  double skin_;
+  double list_range_;
+  int stride_ = 32;
+  std::vector<std::int32_t> list_;
+  std::vector<std::int32_t> count_;
+  std::vector<double> x0_, y0_, z0_;
+  CellGrid grid_;
+  std::int64_t builds_ = 0;
+};
+
+}  // namespace granular::md

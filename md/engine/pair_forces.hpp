@@ -1,0 +1,90 @@
+// The one pair loop over the full neighbour list. Friction uses the velocities held when the
+// forces are evaluated, i.e. the half-step velocities v(t + dt/2) of velocity Verlet (the kick-
+// drift-force sequence has no v(t + dt) yet); the friction force at t + dt is thus lagged by dt/2,
+// a first-order error in the dissipative part only, and the scheme stays explicit and symmetric.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "box.hpp"
+#include "contact_laws.hpp"
+#include "neighbor_list.hpp"
+#include "particles.hpp"
+
+namespace granular::md {
+
+// The closest pair found inside the hard core (r <= R1), where the force is undefined.
+struct CoreOverlap {
+  bool found = false;
+  std::int64_t tag_i = -1, tag_j = -1;
+  double r = std::numeric_limits<double>::infinity();
+};
+
+template <class Law>
+CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Box& box,
+                                const ShellPotential& shell, const Law& law) {
+  const std::size_t n = p.size();
+  const double R1sq = shell.R1 * shell.R1, R2sq = shell.R2 * shell.R2;
+  const double amplitude = 2.0 * shell.V0 * (shell.R2 - shell.R1);
+  bool overlap = false;
+#pragma omp parallel for schedule(static) reduction(|| : overlap)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
+    double fx = 0.0, fy = 0.0, fz = 0.0, dissipation = 0.0;
+    const std::int32_t* nb = list.neighbors(i);
+    const std::int32_t count = list.count(i);
+    for (std::int32_t k = 0; k < count; ++k) {
+      const std::int32_t j = nb[k];
+      const double dx = box.minimum_image(xi - p.x[j]);
+      const double dy = box.minimum_image(yi - p.y[j]);
+      const double dz = box.minimum_image(zi - p.z[j]);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (r2 >= R2sq) continue;
+      if (r2 <= R1sq) {
+        overlap = true;
+        continue;
+      }
+      const double r = std::sqrt(r2);
+      const double s = r - shell.R1;
+      const double normal = amplitude * (shell.R2 - r) / (s * s * s);
+      const double radial = normal / r;
+      fx += radial * dx;
+      fy += radial * dy;
+      fz += radial * dz;
+      if constexpr (Law::kUsesVelocity) {
+        const double gx = p.vx[i] - p.vx[j], gy = p.vy[i] - p.vy[j], gz = p.vz[i] - p.vz[j];
+        const double g2 = gx * gx + gy * gy + gz * gz;
+        const double c = law.coefficient(normal, std::sqrt(g2));
+        fx -= c * gx;
+        fy -= c * gy;
+        fz -= c * gz;
+        dissipation += 0.5 * c * g2;  // the pair's power c g^2, half booked on each partner
+      }
+    }
+    p.fx[i] = fx;
+    p.fy[i] = fy;
+    p.fz[i] = fz;
+    if constexpr (Law::kUsesVelocity) p.friction_work[i] += law.dt * dissipation;
+  }
+  CoreOverlap result;
+  if (overlap) {  // rare: find the worst pair serially, for the error message
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::int32_t k = 0; k < list.count(i); ++k) {
+        const std::int32_t j = list.neighbors(i)[k];
+        const double dx = box.minimum_image(p.x[i] - p.x[j]);
+        const double dy = box.minimum_image(p.y[i] - p.y[j]);
+        const double dz = box.minimum_image(p.z[i] - p.z[j]);
+        const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+        if (r < result.r) result = {true, p.tag[i], p.tag[j], r};
+      }
+  }
+  return result;
+}
+
+// Potential energy per particle, sum_{pairs} V / N, computed only when an observer asks.
+double potential_energy_per_particle(const Particles& p, const NeighborList& list, const Box& box,
+                                     const ShellPotential& shell);
+
+}  // namespace granular::md

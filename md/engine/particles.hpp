@@ -1,0 +1,40 @@
+// Particle state as a structure of arrays, in the order the engine chooses (it re-sorts them by
+// cell for locality). `tag` is the particle's permanent identity: noise streams, tagged
+// trajectories and the MSD reference are keyed by tag, so re-sorting changes nothing physical.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace granular::md {
+
+struct Particles {
+  std::vector<double> x, y, z;     // wrapped positions in [0, L)
+  std::vector<double> vx, vy, vz;  // velocities
+  std::vector<double> fx, fy, fz;  // forces (mass m = 1, so also accelerations)
+  std::vector<std::int32_t> ix, iy, iz;  // periodic images crossed, for unwrapped positions
+  std::vector<std::int64_t> tag;
+  std::vector<double> friction_work;  // energy removed by friction from this particle so far
+
+  explicit Particles(std::size_t n = 0) { resize(n); }
+
+  std::size_t size() const { return x.size(); }
+
+  void resize(std::size_t n) {
+    for (auto* a : real_arrays()) a->assign(n, 0.0);
+    for (auto* a : image_arrays()) a->assign(n, 0);
+    tag.resize(n);
+    for (std::size_t i = 0; i < n; ++i) tag[i] = static_cast<std::int64_t>(i);
+  }
+
+  // Reorders every array so that new slot k holds old particle order[k].
+  void permute(const std::vector<std::uint32_t>& order);
+
+  std::vector<std::vector<double>*> real_arrays() {
+    return {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz, &friction_work};
+  }
+  std::vector<std::vector<std::int32_t>*> image_arrays() { return {&ix, &iy, &iz}; }
+};
+
+}  // namespace granular::md

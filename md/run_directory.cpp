@@ -1,0 +1,41 @@
+#include "run_directory.hpp"
+
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "atomic_file.hpp"
+
+namespace granular::md {
+
+namespace fs = std::filesystem;
+
+RunDirectoryState prepare_run_directory(const std::string& dir, const std::string& scene_toml) {
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec))
+      throw io::IoError(fmt::format("output '{}' exists and is not a directory", dir));
+    const std::string scene_path = dir + "/scene.toml";
+    if (fs::exists(scene_path)) {
+      if (io::read_file(scene_path) != scene_toml)
+        throw io::IoError(fmt::format(
+            "output directory '{}' holds a run of a different scene (compare its scene.toml); "
+            "choose another -o",
+            dir));
+      return fs::exists(dir + "/summary.json") ? RunDirectoryState::kComplete
+                                               : RunDirectoryState::kIncomplete;
+    }
+    if (!fs::is_empty(dir, ec))
+      throw io::IoError(fmt::format(
+          "output directory '{}' exists, is not empty and is not a run directory (no "
+          "scene.toml); choose another -o",
+          dir));
+  } else {
+    fs::create_directories(dir, ec);
+    if (ec) throw io::IoError(fmt::format("cannot create '{}': {}", dir, ec.message()));
+  }
+  io::write_file_atomically(dir + "/scene.toml", scene_toml);
+  return RunDirectoryState::kFresh;
+}
+
+}  // namespace granular::md

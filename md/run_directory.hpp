@@ -1,0 +1,20 @@
+// The run directory contract (what the validator and other tools read):
+//   scene.toml     the resolved scene; `granular run scene.toml` reproduces the run
+//   thermo.csv     t,T,E_kin,E_pot,E_total,W_friction,W_heating (per particle; W cumulative)
+//   sonine.csv     t,a2,a3,a4,T          vdf.csv   c,f,f_MB,count
+//   msd.csv        t,msd                 tagged.csv t,tag,x,y,z,vx,vy,vz (unwrapped)
+//   frames/        extended-XYZ frames   checkpoint.bin  the latest checkpoint
+//   summary.json   written last: its presence marks a complete run
+#pragma once
+
+#include <string>
+
+namespace granular::md {
+
+enum class RunDirectoryState { kFresh, kIncomplete, kComplete };
+
+// Creates `dir` (or accepts an empty one) and writes scene.toml; or recognises a run directory
+// of the same scene. Throws io::IoError for anything else, before writing anything.
+RunDirectoryState prepare_run_directory(const std::string& dir, const std::string& scene_toml);
+
+}  // namespace granular::md

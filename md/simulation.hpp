@@ -1,0 +1,67 @@
+// One MD run of a scene: the paper's initial state (or a configuration file), the production run
+// with the scene's observers, checkpoints, and the run directory's files.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine.hpp"
+#include "observers.hpp"
+#include "scene.hpp"
+
+namespace granular::md {
+
+struct Progress {
+  double time = 0, end_time = 0;
+  double wall_seconds = 0;
+  double atom_steps_per_second = 0;
+};
+
+struct RunOutcome {
+  bool complete = false;     // false: stopped by a signal after writing a checkpoint
+  double wall_seconds = 0;   // production loop only, this invocation
+  std::int64_t steps = 0;    // production steps taken in this invocation
+};
+
+class Simulation {
+ public:
+  // Builds the initial state (and relaxes it) for a fresh run into `run_dir`.
+  Simulation(const scene::Scene& scene, std::string run_dir);
+  // Continues from run_dir/checkpoint.bin; the result is bitwise that of an uninterrupted run.
+  static Simulation resume(const scene::Scene& scene, std::string run_dir);
+
+  // Runs to [run] time. `stop` (set by a signal handler) makes it checkpoint and return early.
+  RunOutcome run(const std::function<void(const Progress&)>& progress,
+                 const std::atomic<bool>* stop = nullptr);
+
+  void write_checkpoint() const;
+  void write_outputs() const;  // every observer's file, atomically
+
+  const Engine& engine() const { return *engine_; }
+  const std::vector<std::unique_ptr<Observer>>& observers() const { return observers_; }
+  double relax_wall_seconds() const { return relax_wall_seconds_; }
+
+ private:
+  struct ResumeTag {};
+  Simulation(ResumeTag, const scene::Scene& scene, std::string run_dir);
+  void check_finite() const;  // NaN/Inf watchdog
+
+  scene::Scene scene_;
+  std::string run_dir_;
+  std::unique_ptr<Engine> engine_;
+  std::vector<std::unique_ptr<Observer>> observers_;
+  double relax_wall_seconds_ = 0;
+  double production_wall_seconds_ = 0;  // accumulated over resumes
+};
+
+Physics physics_of(const scene::Scene& scene);
+
+// Writes summary.json for a finished run.
+void write_summary(const Simulation& sim, const scene::Scene& scene, const std::string& run_dir,
+                   const RunOutcome& outcome, int threads);
+
+}  // namespace granular::md
