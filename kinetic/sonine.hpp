@@ -30,6 +30,8 @@ struct VelocityMoments {
 // derived): 0.730 / sqrt(N); for a3: 0.676 / sqrt(N).
 inline constexpr double kA2SnapshotSigma = 0.730;
 inline constexpr double kA3SnapshotSigma = 0.676;
+// Same delta-method calculation for a4 (not in THEORY.md; it reproduces the two above exactly).
+inline constexpr double kA4SnapshotSigma = 0.637;
 
 // White-noise-heated IHS, d = 3. First Sonine approximation (van Noije & Ernst 1998, Granular
 // Matter 1, 57): a2 = 16(1-e)(1-2e^2) / (241 - 177e + 30e^2(1-e)); note the +30.

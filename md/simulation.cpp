@@ -83,6 +83,7 @@ void Simulation::write_checkpoint() const {
   write_pod(out, relax_wall_seconds_);
   write_pod(out, production_wall_seconds_);
   Particles p = saved.particles;
+  write_pod(out, static_cast<std::uint64_t>(p.size()));
   for (auto* a : p.real_arrays()) write_doubles(out, *a);
   for (auto* a : p.image_arrays()) {
     std::vector<double> as_real(a->begin(), a->end());
@@ -114,6 +115,13 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   read_pod(in, sim.relax_wall_seconds_);
   read_pod(in, sim.production_wall_seconds_);
   Particles& p = saved.particles;
+  std::uint64_t n = 0;
+  read_pod(in, n);
+  if (n != static_cast<std::uint64_t>(scene.system.particles))
+    throw io::IoError(fmt::format("'{}' holds {} particles, the scene {}", path, n,
+                                  scene.system.particles));
+  p.resize(n);
+  if (scene.friction && scene.friction->mu > 0) p.enable_friction_forces();
   for (auto* a : p.real_arrays()) read_doubles(in, *a);
   std::vector<double> buffer;
   for (auto* a : p.image_arrays()) {
@@ -122,9 +130,6 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   }
   read_doubles(in, buffer);
   p.tag.assign(buffer.begin(), buffer.end());
-  if (p.size() != static_cast<std::size_t>(scene.system.particles))
-    throw io::IoError(fmt::format("'{}' holds {} particles, the scene {}", path, p.size(),
-                                  scene.system.particles));
   read_doubles(in, saved.list_x);
   read_doubles(in, saved.list_y);
   read_doubles(in, saved.list_z);

@@ -1,1 +1,18 @@
+include(GoogleTest)
 
+add_library(granular_test_support INTERFACE)
+target_include_directories(granular_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+# One executable per test file; LABEL picks the tier (unit: < 1 s each, integration: seconds,
+# long and validation: minutes, run with `ctest -L long` / `ctest -L validation`).
+function(granular_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE ${GRANULAR_TEST_LIBS} granular_test_support GTest::gtest_main)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+set(GRANULAR_TEST_LIBS granular_md)
+granular_test(test_shell_force unit unit/test_shell_force.cpp)
+granular_test(test_heating unit unit/test_heating.cpp)
+granular_test(test_md_conservation integration integration/test_md_conservation.cpp)
+granular_test(test_md_initial_state integration integration/test_md_initial_state.cpp)

@@ -40,11 +40,9 @@ Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first
       force_(make_pair_force(physics)),
       step_(first_step) {
   if (physics_.xi && *physics_.xi > 0.0) heating_.emplace(*physics_.xi, physics_.dt, physics_.seed);
+  if (physics_.mu && *physics_.mu > 0.0) particles_.enable_friction_forces();
   list_.rebuild(particles_, box_);
   compute_forces();
-  // Work is counted from the state handed in: the force evaluation that sets up the first
-  // half-kick books no work of its own.
-  std::fill(particles_.friction_work.begin(), particles_.friction_work.end(), 0.0);
 }
 
 Engine::Engine(NoSetup, Particles particles, Box box, Physics physics)
@@ -54,6 +52,8 @@ Engine::Engine(NoSetup, Particles particles, Box box, Physics physics)
       list_(physics.shell.R2, physics.skin),
       force_(make_pair_force(physics)) {
   if (physics_.xi && *physics_.xi > 0.0) heating_.emplace(*physics_.xi, physics_.dt, physics_.seed);
+  if (physics_.mu && *physics_.mu > 0.0 && !particles_.has_friction_forces())
+    particles_.enable_friction_forces();
 }
 
 Engine::Saved Engine::save() const {
@@ -84,15 +84,37 @@ void Engine::compute_forces() {
   }
 }
 
+// v += h f. With friction, also books its work exactly: a kick changes the kinetic energy by
+// h f.(v_a + v_b)/2, so the friction part f^f does work h f^f.(v_a + v_b)/2 = h f^f.(v_a + h f/2).
+// The energy balance E(t) - E(0) = W_heating - W_friction then closes up to the conservative
+// integration error of velocity Verlet alone.
+template <bool kFriction>
+static inline void half_kick(Particles& p, std::size_t i, double h) {
+  if constexpr (kFriction) {
+    const double mx = p.vx[i] + 0.5 * h * p.fx[i], my = p.vy[i] + 0.5 * h * p.fy[i],
+                 mz = p.vz[i] + 0.5 * h * p.fz[i];
+    p.friction_work[i] -= h * (p.ffx[i] * mx + p.ffy[i] * my + p.ffz[i] * mz);
+  }
+  p.vx[i] += h * p.fx[i];
+  p.vy[i] += h * p.fy[i];
+  p.vz[i] += h * p.fz[i];
+}
+
 void Engine::step() {
+  if (particles_.has_friction_forces())
+    advance<true>();
+  else
+    advance<false>();
+}
+
+template <bool kFriction>
+void Engine::advance() {
   Particles& p = particles_;
   const std::size_t n = p.size();
   const double dt = physics_.dt, half = 0.5 * dt;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    p.vx[i] += half * p.fx[i];
-    p.vy[i] += half * p.fy[i];
-    p.vz[i] += half * p.fz[i];
+    half_kick<kFriction>(p, i, half);
     p.x[i] += dt * p.vx[i];
     p.y[i] += dt * p.vy[i];
     p.z[i] += dt * p.vz[i];
@@ -104,11 +126,7 @@ void Engine::step() {
   ++step_;
   compute_forces();
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    p.vx[i] += half * p.fx[i];
-    p.vy[i] += half * p.fy[i];
-    p.vz[i] += half * p.fz[i];
-  }
+  for (std::size_t i = 0; i < n; ++i) half_kick<kFriction>(p, i, half);
   if (heating_) heating_work_ += heating_->apply(p, step_);
 }
 

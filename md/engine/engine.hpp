@@ -99,6 +99,8 @@ class Engine {
   std::int64_t step_ = 0;
   double heating_work_ = 0.0;
 
+  template <bool kFriction>
+  void advance();
   struct NoSetup {};
   Engine(NoSetup, Particles particles, Box box, Physics physics);
 };

@@ -32,7 +32,8 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
 #pragma omp parallel for schedule(static) reduction(|| : overlap)
   for (std::size_t i = 0; i < n; ++i) {
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
-    double fx = 0.0, fy = 0.0, fz = 0.0, dissipation = 0.0;
+    double fx = 0.0, fy = 0.0, fz = 0.0;
+    [[maybe_unused]] double ffx = 0.0, ffy = 0.0, ffz = 0.0;
     const std::int32_t* nb = list.neighbors(i);
     const std::int32_t count = list.count(i);
     for (std::int32_t k = 0; k < count; ++k) {
@@ -57,16 +58,18 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
         const double gx = p.vx[i] - p.vx[j], gy = p.vy[i] - p.vy[j], gz = p.vz[i] - p.vz[j];
         const double g2 = gx * gx + gy * gy + gz * gz;
         const double c = law.coefficient(normal, std::sqrt(g2));
-        fx -= c * gx;
-        fy -= c * gy;
-        fz -= c * gz;
-        dissipation += 0.5 * c * g2;  // the pair's power c g^2, half booked on each partner
+        ffx -= c * gx;
+        ffy -= c * gy;
+        ffz -= c * gz;
       }
+    }
+    if constexpr (Law::kUsesVelocity) {
+      p.ffx[i] = ffx, p.ffy[i] = ffy, p.ffz[i] = ffz;
+      fx += ffx, fy += ffy, fz += ffz;
     }
     p.fx[i] = fx;
     p.fy[i] = fy;
     p.fz[i] = fz;
-    if constexpr (Law::kUsesVelocity) p.friction_work[i] += law.dt * dissipation;
   }
   CoreOverlap result;
   if (overlap) {  // rare: find the worst pair serially, for the error message

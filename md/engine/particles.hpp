@@ -15,6 +15,7 @@ struct Particles {
   std::vector<double> fx, fy, fz;  // forces (mass m = 1, so also accelerations)
   std::vector<std::int32_t> ix, iy, iz;  // periodic images crossed, for unwrapped positions
   std::vector<std::int64_t> tag;
+  std::vector<double> ffx, ffy, ffz;  // the friction part of f (empty unless friction is on)
   std::vector<double> friction_work;  // energy removed by friction from this particle so far
 
   explicit Particles(std::size_t n = 0) { resize(n); }
@@ -23,6 +24,7 @@ struct Particles {
 
   void resize(std::size_t n) {
     for (auto* a : real_arrays()) a->assign(n, 0.0);
+    ffx.clear(), ffy.clear(), ffz.clear();
     for (auto* a : image_arrays()) a->assign(n, 0);
     tag.resize(n);
     for (std::size_t i = 0; i < n; ++i) tag[i] = static_cast<std::int64_t>(i);
@@ -31,8 +33,16 @@ struct Particles {
   // Reorders every array so that new slot k holds old particle order[k].
   void permute(const std::vector<std::uint32_t>& order);
 
+  void enable_friction_forces() {
+    ffx.assign(size(), 0.0), ffy.assign(size(), 0.0), ffz.assign(size(), 0.0);
+  }
+  bool has_friction_forces() const { return !ffx.empty(); }
+
+  // Every per-particle array in use (friction forces only when allocated).
   std::vector<std::vector<double>*> real_arrays() {
-    return {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz, &friction_work};
+    std::vector<std::vector<double>*> a{&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz, &friction_work};
+    if (has_friction_forces()) a.insert(a.end(), {&ffx, &ffy, &ffz});
+    return a;
   }
   std::vector<std::vector<std::int32_t>*> image_arrays() { return {&ix, &iy, &iz}; }
 };

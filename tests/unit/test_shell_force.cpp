@@ -1,0 +1,120 @@
+// The shell potential and the pair kernel against slow, obvious references.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine.hpp"
+#include "md_fixtures.hpp"
+
+using namespace granular;
+
+// F = -dV/dr across the whole shell, by a central difference with step h: the truncation error is
+// V''' h^2 / 6 and the rounding error eps V / h, both far below 1e-6 relative for h = 1e-7 away
+// from the core; near the core (r - R1 = 1e-3) V''' ~ V/(r-R1)^3 grows, so h scales with r - R1.
+TEST(ShellPotential, ForceIsMinusTheDerivativeOfTheEnergy) {
+  const md::ShellPotential shell{10.0, 1.0, 1.1};
+  for (double r = 1.001; r < 1.0999; r += 0.0005) {
+    const double h = 1e-5 * (r - shell.R1);
+    const double numeric = -(shell.energy(r + h) - shell.energy(r - h)) / (2 * h);
+    EXPECT_NEAR(shell.force(r) / numeric, 1.0, 1e-7) << "r = " << r;
+  }
+  EXPECT_EQ(shell.force(1.1), 0.0);
+  EXPECT_EQ(shell.energy(1.2), 0.0);
+  // THEORY.md, section 1: V = 10 at r = 1.05.
+  EXPECT_NEAR(shell.energy(1.05), 10.0, 1e-12);
+}
+
+namespace {
+
+// O(N^2) minimum-image reference of the same physics, written independently of the kernel.
+void reference_forces(const md::Particles& p, const md::Box& box, const md::ShellPotential& shell,
+                      double mu, double dt, std::vector<double>& f) {
+  const std::size_t n = p.size();
+  f.assign(3 * n, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      if (i == j) continue;
+      double d[3] = {box.minimum_image(p.x[i] - p.x[j]), box.minimum_image(p.y[i] - p.y[j]),
+                     box.minimum_image(p.z[i] - p.z[j])};
+      const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (r >= shell.R2) continue;
+      const double F = shell.force(r);
+      const double g[3] = {p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], p.vz[i] - p.vz[j]};
+      const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+      for (int a = 0; a < 3; ++a) {
+        f[3 * i + a] += F * d[a] / r;
+        if (mu > 0 && gn > 2 * mu * F * dt) f[3 * i + a] -= mu * F * g[a] / gn;
+        else if (mu > 0) f[3 * i + a] -= g[a] / (2 * dt);  // the documented cap near g = 0
+      }
+    }
+}
+
+void expect_kernel_matches_reference(md::Particles p, const md::Box& box, double mu) {
+  md::Physics physics;
+  if (mu > 0) physics.mu = mu;
+  md::Engine engine(p, box, physics);  // computes forces at construction (after sorting)
+  std::vector<double> ref;
+  reference_forces(engine.particles(), box, physics.shell, mu, physics.dt, ref);
+  const md::Particles& q = engine.particles();
+  int interacting = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const double scale = 1.0 + std::abs(ref[3 * i]) + std::abs(ref[3 * i + 1]) + std::abs(ref[3 * i + 2]);
+    EXPECT_NEAR(q.fx[i], ref[3 * i], 1e-11 * scale);
+    EXPECT_NEAR(q.fy[i], ref[3 * i + 1], 1e-11 * scale);
+    EXPECT_NEAR(q.fz[i], ref[3 * i + 2], 1e-11 * scale);
+    interacting += ref[3 * i] != 0.0;
+  }
+  EXPECT_GT(interacting, static_cast<int>(q.size() / 10)) << "too few pairs to test anything";
+}
+
+}  // namespace
+
+TEST(PairKernel, MatchesTheQuadraticReferenceOnRandomGases) {
+  for (std::uint64_t seed : {1, 2, 3}) {
+    const md::Box box(9.0);  // 3 cells per side: the smallest cell-list case
+    md::Particles p = fixtures::random_gas(300, box, 1.01, 1.0, seed);
+    expect_kernel_matches_reference(p, box, 0.0);
+    expect_kernel_matches_reference(p, box, 0.1);
+  }
+}
+
+TEST(PairKernel, MatchesTheReferenceAcrossFacesEdgesAndCorners) {
+  // For each of the 7 directions to a face, an edge and the corner: a particle 0.02 inside the
+  // low faces, and a partner across the periodic boundary at a shell distance 1.03 to 1.08.
+  const md::Box box(8.0);
+  const double dirs[7][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0},
+                             {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
+  md::Particles p(14);
+  for (int k = 0; k < 7; ++k) {
+    const double norm = std::sqrt(dirs[k][0] * dirs[k][0] + dirs[k][1] * dirs[k][1] +
+                                  dirs[k][2] * dirs[k][2]);
+    const double d = 1.03 + 0.008 * k;
+    double a[3], b[3];
+    for (int c = 0; c < 3; ++c) {
+      // Off the boundary directions, spread the pairs apart so that they do not interact.
+      a[c] = dirs[k][c] != 0 ? 0.02 : 1.5 + 1.6 * k * (c + 1) / 3.0;
+      b[c] = a[c] - d * dirs[k][c] / norm;
+      box.wrap(a[c]);
+      box.wrap(b[c]);
+    }
+    p.x[2 * k] = a[0], p.y[2 * k] = a[1], p.z[2 * k] = a[2];
+    p.x[2 * k + 1] = b[0], p.y[2 * k + 1] = b[1], p.z[2 * k + 1] = b[2];
+  }
+  for (int i = 0; i < 14; ++i) p.vx[i] = 0.1 * i, p.vy[i] = -0.05 * i, p.vz[i] = 0.02 * (i % 3);
+  expect_kernel_matches_reference(p, box, 0.0);
+  expect_kernel_matches_reference(p, box, 0.1);
+}
+
+TEST(PairKernel, FrictionObeysNewtonsThirdLaw) {
+  const md::Box box(9.0);
+  md::Physics physics;
+  physics.mu = 0.3;
+  md::Engine engine(fixtures::random_gas(400, box, 1.01, 1.0, 7), box, physics);
+  const md::Particles& p = engine.particles();
+  double total[3] = {0, 0, 0}, scale = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    total[0] += p.fx[i], total[1] += p.fy[i], total[2] += p.fz[i];
+    scale += std::abs(p.fx[i]);
+  }
+  for (double t : total) EXPECT_NEAR(t, 0.0, 1e-13 * scale);
+}
