@@ -19,10 +19,13 @@ namespace granular::app {
 namespace {
 
 std::atomic<bool> g_stop{false};
-extern "C" void request_stop(int) { g_stop.store(true); }
+extern "C" void request_stop(int) {
+  g_stop.store(true);
+}
 
 std::string format_duration(double s) {
-  if (s >= 3600) return fmt::format("{}h{:02}m", static_cast<int>(s / 3600), static_cast<int>(s / 60) % 60);
+  if (s >= 3600)
+    return fmt::format("{}h{:02}m", static_cast<int>(s / 3600), static_cast<int>(s / 60) % 60);
   if (s >= 60) return fmt::format("{}m{:02}s", static_cast<int>(s / 60), static_cast<int>(s) % 60);
   return fmt::format("{:.0f}s", s);
 }
@@ -34,9 +37,9 @@ std::function<void(const md::Progress&)> progress_printer() {
   return [tty, last_log](const md::Progress& p) {
     const double frac = p.time / p.end_time;
     const double eta = frac > 0 ? p.wall_seconds * (1 - frac) / frac : 0;
-    const std::string line = fmt::format("t = {:.4g} / {:.4g} ({:3.0f}%)  ETA {}  {:.3g} atom-steps/s",
-                                         p.time, p.end_time, 100 * frac, format_duration(eta),
-                                         p.atom_steps_per_second);
+    const std::string line =
+        fmt::format("t = {:.4g} / {:.4g} ({:3.0f}%)  ETA {}  {:.3g} atom-steps/s", p.time,
+                    p.end_time, 100 * frac, format_duration(eta), p.atom_steps_per_second);
     if (tty) {
       fmt::print(stderr, "\r{:<78}", line);
     } else if (p.wall_seconds - *last_log >= 10.0) {
@@ -76,7 +79,8 @@ Command add_run_command(CLI::App& cli) {
   auto opt = std::make_shared<Options>();
   cmd->add_option("scene", opt->scene, "scene file (TOML); omitted: the embedded default scene");
   cmd->add_option("-o,--output", opt->out, "run directory (default: runs/<scene name>)");
-  cmd->add_option("--resume", opt->resume, "continue the run in this directory from its checkpoint");
+  cmd->add_option("--resume", opt->resume,
+                  "continue the run in this directory from its checkpoint");
   cmd->add_option("--threads", opt->threads, "OpenMP threads (default: all cores)")
       ->check(CLI::Range(1, 1024));
   return [opt]() -> int {
@@ -91,18 +95,19 @@ Command add_run_command(CLI::App& cli) {
     } else {
       s = opt->scene.empty() ? scene::parse_scene(scene::default_scene_toml(), "<default scene>")
                              : scene::load_scene(opt->scene);
-      dir = !opt->out.empty() ? opt->out
-            : opt->scene.empty()
-                ? "runs/default"
-                : "runs/" + std::filesystem::path(opt->scene).stem().string();
+      dir = !opt->out.empty()    ? opt->out
+            : opt->scene.empty() ? "runs/default"
+                                 : "runs/" + std::filesystem::path(opt->scene).stem().string();
       switch (md::prepare_run_directory(dir, scene::to_toml(s))) {
         case md::RunDirectoryState::kComplete:
           fmt::print("granular: '{}' already holds this complete run; nothing to do\n", dir);
           return kOk;
         case md::RunDirectoryState::kIncomplete:
           if (!std::filesystem::exists(dir + "/checkpoint.bin")) break;  // died before any: redo
-          fmt::print(stderr, "granular: '{}' holds an unfinished run of this scene; continue it "
-                     "with: granular run --resume {}\n", dir, dir);
+          fmt::print(stderr,
+                     "granular: '{}' holds an unfinished run of this scene; continue it "
+                     "with: granular run --resume {}\n",
+                     dir, dir);
           return kBadInput;
         case md::RunDirectoryState::kFresh:
           break;
@@ -117,8 +122,10 @@ Command add_run_command(CLI::App& cli) {
     const md::RunOutcome outcome = sim.run(progress_printer(), &g_stop);
     if (::isatty(STDERR_FILENO)) fmt::print(stderr, "\n");
     if (!outcome.complete) {
-      fmt::print(stderr, "granular: stopped at t = {:.6g}; checkpoint written. Resume with: "
-                 "granular run --resume {}\n", sim.engine().time(), dir);
+      fmt::print(stderr,
+                 "granular: stopped at t = {:.6g}; checkpoint written. Resume with: "
+                 "granular run --resume {}\n",
+                 sim.engine().time(), dir);
       return kInterrupted;
     }
     md::write_summary(sim, s, dir, outcome, threads);

@@ -1,7 +1,15 @@
 #include "commands.hpp"
 namespace granular::app {
-Command add_predict_command(CLI::App&) { return [] { return 2; }; }
-Command add_dsmc_command(CLI::App&) { return [] { return 2; }; }
-Command add_sde_command(CLI::App&) { return [] { return 2; }; }
-Command add_bench_command(CLI::App&) { return [] { return 2; }; }
+Command add_predict_command(CLI::App&) {
+  return [] { return 2; };
 }
+Command add_dsmc_command(CLI::App&) {
+  return [] { return 2; };
+}
+Command add_sde_command(CLI::App&) {
+  return [] { return 2; };
+}
+Command add_bench_command(CLI::App&) {
+  return [] { return 2; };
+}
+}  // namespace granular::app

@@ -21,7 +21,9 @@ enum class Stream : std::uint64_t {
 using Philox = r123::Philox4x64;
 
 // Maps 64 random bits to a double uniform in [0, 1), 53 bits of mantissa.
-inline double to_unit(std::uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
+inline double to_unit(std::uint64_t bits) {
+  return static_cast<double>(bits >> 11) * 0x1.0p-53;
+}
 
 // Four uniform doubles in [0, 1) for counter (a, b).
 inline Philox::ctr_type philox_block(std::uint64_t seed, Stream stream, std::uint64_t a,

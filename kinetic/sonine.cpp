@@ -9,8 +9,7 @@ SonineCoefficients VelocityMoments::sonine() const {
   if (n < 2)
     throw std::invalid_argument("Sonine coefficients need at least 2 velocities, got " +
                                 std::to_string(static_cast<long long>(n)));
-  if (!(v2 > 0))
-    throw std::invalid_argument("Sonine coefficients need a non-zero temperature");
+  if (!(v2 > 0)) throw std::invalid_argument("Sonine coefficients need a non-zero temperature");
   // <c^{2k}> = <v^{2k}> / (2T)^k with 2T = (2/3)<v^2>.
   const double mean_v2 = v2 / n;
   const double two_T = 2.0 * mean_v2 / 3.0;

@@ -26,10 +26,10 @@ RunDirectoryState prepare_run_directory(const std::string& dir, const std::strin
                                                : RunDirectoryState::kIncomplete;
     }
     if (!fs::is_empty(dir, ec))
-      throw io::IoError(fmt::format(
-          "output directory '{}' exists, is not empty and is not a run directory (no "
-          "scene.toml); choose another -o",
-          dir));
+      throw io::IoError(
+          fmt::format("output directory '{}' exists, is not empty and is not a run directory (no "
+                      "scene.toml); choose another -o",
+                      dir));
   } else {
     fs::create_directories(dir, ec);
     if (ec) throw io::IoError(fmt::format("cannot create '{}': {}", dir, ec.message()));

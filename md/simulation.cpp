@@ -5,8 +5,8 @@
 #include <sstream>
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <omp.h>
+#include <nlohmann/json.hpp>
 
 #include "atomic_file.hpp"
 #include "initial_state.hpp"
@@ -118,8 +118,8 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   std::uint64_t n = 0;
   read_pod(in, n);
   if (n != static_cast<std::uint64_t>(scene.system.particles))
-    throw io::IoError(fmt::format("'{}' holds {} particles, the scene {}", path, n,
-                                  scene.system.particles));
+    throw io::IoError(
+        fmt::format("'{}' holds {} particles, the scene {}", path, n, scene.system.particles));
   p.resize(n);
   if (scene.friction && scene.friction->mu > 0) p.enable_friction_forces();
   for (auto* a : p.real_arrays()) read_doubles(in, *a);
@@ -153,7 +153,7 @@ void Simulation::check_finite() const {
 }
 
 RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
-                           const std::atomic<bool>* stop) {
+                           const std::atomic<bool>* stop, std::int64_t max_steps) {
   const double dt = scene_.run.dt;
   const std::int64_t end_step = std::llround(scene_.run.time / dt);
   const std::int64_t checkpoint_steps =
@@ -172,7 +172,7 @@ RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
     if (s % watchdog_steps == 0) check_finite();
     for (auto& o : observers_)
       if (o->due(s)) o->observe(*engine_);
-    const bool stopping = stop && stop->load();
+    const bool stopping = (stop && stop->load()) || (max_steps >= 0 && s - first_step >= max_steps);
     if ((checkpoint_steps && s % checkpoint_steps == 0) || stopping ||
         (s % 256 == 0 && seconds_since(last_checkpoint) > kWallCheckpointSeconds)) {
       write_checkpoint();
@@ -219,8 +219,10 @@ void write_summary(const Simulation& sim, const scene::Scene& scene, const std::
   j["atom_steps_per_second"] =
       outcome.wall_seconds > 0 ? n * static_cast<double>(outcome.steps) / outcome.wall_seconds : 0;
   const double kin = e.kinetic_energy(), pot = e.potential_energy();
-  j["final"] = {{"T", 2.0 * kin / 3.0},       {"E_kin", kin},
-                {"E_pot", pot},               {"W_friction", e.friction_work()},
+  j["final"] = {{"T", 2.0 * kin / 3.0},
+                {"E_kin", kin},
+                {"E_pot", pot},
+                {"W_friction", e.friction_work()},
                 {"W_heating", e.heating_work()}};
   io::write_file_atomically(run_dir + "/summary.json", j.dump(2) + "\n");
 }

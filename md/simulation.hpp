@@ -22,9 +22,9 @@ struct Progress {
 };
 
 struct RunOutcome {
-  bool complete = false;     // false: stopped by a signal after writing a checkpoint
-  double wall_seconds = 0;   // production loop only, this invocation
-  std::int64_t steps = 0;    // production steps taken in this invocation
+  bool complete = false;    // false: stopped by a signal after writing a checkpoint
+  double wall_seconds = 0;  // production loop only, this invocation
+  std::int64_t steps = 0;   // production steps taken in this invocation
 };
 
 class Simulation {
@@ -34,9 +34,10 @@ class Simulation {
   // Continues from run_dir/checkpoint.bin; the result is bitwise that of an uninterrupted run.
   static Simulation resume(const scene::Scene& scene, std::string run_dir);
 
-  // Runs to [run] time. `stop` (set by a signal handler) makes it checkpoint and return early.
+  // Runs to [run] time. `stop` (set by a signal handler) makes it checkpoint and return early;
+  // so does reaching `max_steps` steps in this invocation (for batch slots), if >= 0.
   RunOutcome run(const std::function<void(const Progress&)>& progress,
-                 const std::atomic<bool>* stop = nullptr);
+                 const std::atomic<bool>* stop = nullptr, std::int64_t max_steps = -1);
 
   void write_checkpoint() const;
   void write_outputs() const;  // every observer's file, atomically

@@ -57,8 +57,10 @@ Engine::Engine(NoSetup, Particles particles, Box box, Physics physics)
 }
 
 Engine::Saved Engine::save() const {
-  return {particles_, step_, heating_work_, random_draws(), list_.reference_x(),
-          list_.reference_y(), list_.reference_z()};
+  return {particles_,          step_,
+          heating_work_,       random_draws(),
+          list_.reference_x(), list_.reference_y(),
+          list_.reference_z()};
 }
 
 std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
@@ -79,8 +81,7 @@ void Engine::compute_forces() {
         "step {} (t = {:.6g}): particles {} and {} are at r = {:.6g}, inside the hard core R1 = "
         "{:g}, where the force is undefined. The step dt = {:g} is too large for this temperature "
         "(T = {:.4g}): reduce [run] dt",
-        step_, time(), overlap.tag_i, overlap.tag_j, overlap.r, physics_.shell.R1, physics_.dt,
-        T));
+        step_, time(), overlap.tag_i, overlap.tag_j, overlap.r, physics_.shell.R1, physics_.dt, T));
   }
 }
 

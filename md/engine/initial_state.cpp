@@ -1,9 +1,9 @@
 #include "initial_state.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <numeric>
-#include <algorithm>
 #include <vector>
 
 #include "rng.hpp"

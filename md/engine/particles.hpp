@@ -10,9 +10,9 @@
 namespace granular::md {
 
 struct Particles {
-  std::vector<double> x, y, z;     // wrapped positions in [0, L)
-  std::vector<double> vx, vy, vz;  // velocities
-  std::vector<double> fx, fy, fz;  // forces (mass m = 1, so also accelerations)
+  std::vector<double> x, y, z;           // wrapped positions in [0, L)
+  std::vector<double> vx, vy, vz;        // velocities
+  std::vector<double> fx, fy, fz;        // forces (mass m = 1, so also accelerations)
   std::vector<std::int32_t> ix, iy, iz;  // periodic images crossed, for unwrapped positions
   std::vector<std::int64_t> tag;
   std::vector<double> ffx, ffy, ffz;  // the friction part of f (empty unless friction is on)

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <numeric>
-#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -45,13 +44,16 @@ md::Particles parse_xyz(const std::string& text, const std::string& origin, cons
   if (n != expected)
     throw bad(1, fmt::format("holds {} particles but [system] particles = {}", n, expected));
   std::getline(in, line);
-  static const std::regex lattice(R"re(Lattice="\s*([^ "]+))re");
-  std::smatch m;
-  if (std::regex_search(line, m, lattice)) {
-    const double L = std::stod(m[1]);
+  if (const auto at = line.find("Lattice=\""); at != std::string::npos) {
+    double L = 0;
+    try {
+      L = std::stod(line.substr(at + 9));
+    } catch (...) {
+      throw bad(2, "Lattice=\"...\" does not start with a number");
+    }
     if (std::abs(L - box.L) > 1e-9 * box.L)
-      throw bad(2, fmt::format("box edge {} differs from the scene's L = {} (from N and phi)", L,
-                               box.L));
+      throw bad(
+          2, fmt::format("box edge {} differs from the scene's L = {} (from N and phi)", L, box.L));
   }
   if (line.find("velo:R:3") == std::string::npos)
     throw bad(2, "Properties must be species:S:1:pos:R:3:velo:R:3");

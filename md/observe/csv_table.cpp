@@ -28,7 +28,9 @@ std::string CsvTable::render() const {
   return out;
 }
 
-void CsvTable::write(const std::string& path) const { io::write_file_atomically(path, render()); }
+void CsvTable::write(const std::string& path) const {
+  io::write_file_atomically(path, render());
+}
 
 template <class T>
 void write_pod(std::ostream& out, const T& v) {
@@ -60,7 +62,11 @@ void read_doubles(std::istream& in, std::vector<double>& v) {
   if (!in) throw io::IoError("checkpoint is truncated");
 }
 
-void CsvTable::save(std::ostream& out) const { write_doubles(out, data_); }
-void CsvTable::load(std::istream& in) { read_doubles(in, data_); }
+void CsvTable::save(std::ostream& out) const {
+  write_doubles(out, data_);
+}
+void CsvTable::load(std::istream& in) {
+  read_doubles(in, data_);
+}
 
 }  // namespace granular::md

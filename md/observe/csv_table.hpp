@@ -15,7 +15,9 @@ class CsvTable {
 
   void add_row(std::vector<double> row);
   std::size_t rows() const { return data_.size() / columns_.size(); }
-  double at(std::size_t row, std::size_t column) const { return data_[row * columns_.size() + column]; }
+  double at(std::size_t row, std::size_t column) const {
+    return data_[row * columns_.size() + column];
+  }
   std::string render() const;
   void write(const std::string& path) const;
 

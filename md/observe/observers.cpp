@@ -212,14 +212,19 @@ std::vector<std::unique_ptr<Observer>> make_observers(const scene::Scene& s, con
   const scene::ObserveSpec& o = s.observe;
   const double dt = s.run.dt;
   std::vector<std::unique_ptr<Observer>> list;
-  if (o.thermo_every) list.push_back(std::make_unique<ThermoObserver>(steps_per(*o.thermo_every, dt)));
-  if (o.sonine_every) list.push_back(std::make_unique<SonineObserver>(steps_per(*o.sonine_every, dt)));
+  if (o.thermo_every)
+    list.push_back(std::make_unique<ThermoObserver>(steps_per(*o.thermo_every, dt)));
+  if (o.sonine_every)
+    list.push_back(std::make_unique<SonineObserver>(steps_per(*o.sonine_every, dt)));
   if (o.vdf) list.push_back(std::make_unique<VdfObserver>(steps_per(o.vdf->every, dt), *o.vdf));
-  if (o.msd_every) list.push_back(std::make_unique<MsdObserver>(steps_per(*o.msd_every, dt), engine));
+  if (o.msd_every)
+    list.push_back(std::make_unique<MsdObserver>(steps_per(*o.msd_every, dt), engine));
   if (o.tagged)
-    list.push_back(std::make_unique<TaggedObserver>(steps_per(o.tagged->every, dt), o.tagged->count));
+    list.push_back(
+        std::make_unique<TaggedObserver>(steps_per(o.tagged->every, dt), o.tagged->count));
   if (o.trajectory)
-    list.push_back(std::make_unique<TrajectoryObserver>(steps_per(o.trajectory->every, dt), run_dir));
+    list.push_back(
+        std::make_unique<TrajectoryObserver>(steps_per(o.trajectory->every, dt), run_dir));
   return list;
 }
 

@@ -40,28 +40,28 @@ struct HeatingSpec {
 };
 
 struct InitSpec {
-  double temperature = 1.0;          // T0: equal speeds sqrt(3 T0), random directions
-  double relax_time = 50.0;          // elastic, noise-free relaxation before t = 0
-  std::optional<std::string> from;   // extended-XYZ start (positions and velocities); no relax
+  double temperature = 1.0;         // T0: equal speeds sqrt(3 T0), random directions
+  double relax_time = 50.0;         // elastic, noise-free relaxation before t = 0
+  std::optional<std::string> from;  // extended-XYZ start (positions and velocities); no relax
 };
 
 struct RunSpec {
-  double dt = 0.0005;                   // velocity-Verlet step
-  double time = 100.0;                  // simulated time after t = 0
-  double skin = 0.15;                   // Verlet-list skin beyond R2
+  double dt = 0.0005;                      // velocity-Verlet step
+  double time = 100.0;                     // simulated time after t = 0
+  double skin = 0.15;                      // Verlet-list skin beyond R2
   std::optional<double> checkpoint_every;  // simulated time between checkpoints; absent: none
 };
 
 struct VdfSpec {
-  double from = 0.0;  // start accumulating the histogram at this time
+  double from = 0.0;   // start accumulating the histogram at this time
   double every = 1.0;  // sampling interval (time)
-  int bins = 100;     // bins over the scaled component c_x in [-c_max, c_max]
+  int bins = 100;      // bins over the scaled component c_x in [-c_max, c_max]
   double c_max = 4.0;
 };
 
 struct TaggedSpec {
-  int count = 5;        // particles with tags 0..count-1 are followed
-  double every = 0.5;   // sampling interval (time)
+  int count = 5;       // particles with tags 0..count-1 are followed
+  double every = 0.5;  // sampling interval (time)
 };
 
 struct TrajectorySpec {
@@ -100,8 +100,10 @@ struct Scene {
   ObserveSpec observe;
   std::optional<DsmcSpec> dsmc;
 
-  double box_length() const;   // L from N and phi
-  double number_density() const { return static_cast<double>(system.particles) / (box_length() * box_length() * box_length()); }
+  double box_length() const;  // L from N and phi
+  double number_density() const {
+    return static_cast<double>(system.particles) / (box_length() * box_length() * box_length());
+  }
 };
 
 // Parses and validates; throws SceneError. `origin` names the source in messages.

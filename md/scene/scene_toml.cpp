@@ -21,13 +21,13 @@ Range between(double lo, double hi, bool lo_open, bool hi_open) {
 }
 
 void read_system(TableReader& r, SystemSpec& s) {
-  auto n = r.integer("particles", between(2, 1e9, false, false));
+  auto n = r.integer("particles", at_least(2));
   if (!n) r.fail("particles", "is required: the number of grains, an integer >= 2");
   s.particles = *n;
   auto phi = r.real("volume_fraction", between(0, kMaxVolumeFraction, true, true));
   if (!phi) r.fail("volume_fraction", "is required: phi = N (pi/6) R1^3 / L^3 in (0, 0.74)");
   s.volume_fraction = *phi;
-  s.seed = static_cast<std::uint64_t>(r.integer("seed", between(0, 9.2e18, false, false), 1));
+  s.seed = static_cast<std::uint64_t>(r.integer("seed", at_least(0), 1));
 }
 
 void read_potential(TableReader& r, PotentialSpec& p) {
@@ -83,9 +83,8 @@ void read_observe(TableReader& r, ObserveSpec& o, const Scene& s, const std::str
   if (const toml::table* t = r.table("tagged")) {
     TableReader v(*t, "observe.tagged", origin);
     TaggedSpec spec;
-    spec.count = static_cast<int>(
-        v.integer("count", between(1, static_cast<double>(s.system.particles), false, false),
-                  spec.count));
+    spec.count = static_cast<int>(v.integer(
+        "count", between(1, static_cast<double>(s.system.particles), false, false), spec.count));
     spec.every = read_interval(v, "every", dt, spec.every);
     v.reject_unknown_keys();
     o.tagged = spec;
@@ -101,7 +100,7 @@ void read_observe(TableReader& r, ObserveSpec& o, const Scene& s, const std::str
 
 void read_dsmc(TableReader& r, DsmcSpec& d) {
   d.restitution = r.real("restitution", between(0, 1, false, false));
-  d.particles = r.integer("particles", between(2, 1e9, false, false), d.particles);
+  d.particles = r.integer("particles", at_least(2), d.particles);
   d.dt = r.real("dt", between(0, 1, true, false), d.dt);
   d.sample_every = r.real("sample_every", positive(), d.sample_every);
   d.time = r.real("time", positive(), d.time);
@@ -154,8 +153,8 @@ Scene parse_scene(std::string_view text, std::string_view origin_view) {
   auto version = top.integer("version", Range{});
   if (!version) top.fail("version", fmt::format("is required: version = {}", kSceneVersion));
   if (*version != kSceneVersion)
-    top.fail("version", fmt::format("= {}: this granular reads version {} only", *version,
-                                    kSceneVersion));
+    top.fail("version",
+             fmt::format("= {}: this granular reads version {} only", *version, kSceneVersion));
   if (!top.table("system")) top.fail("system", "section [system] is required");
   read_section(top, "system", origin, s.system, read_system);
   read_section(top, "potential", origin, s.potential, read_potential);

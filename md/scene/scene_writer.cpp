@@ -35,8 +35,8 @@ std::string to_toml(const Scene& s) {
   out += fmt::format("\n[init]\ntemperature = {}\nrelax_time = {}\n", real(s.init.temperature),
                      real(s.init.relax_time));
   if (s.init.from) out += fmt::format("from = {}\n", quoted(*s.init.from));
-  out += fmt::format("\n[run]\ndt = {}\ntime = {}\nskin = {}\n", real(s.run.dt),
-                     real(s.run.time), real(s.run.skin));
+  out += fmt::format("\n[run]\ndt = {}\ntime = {}\nskin = {}\n", real(s.run.dt), real(s.run.time),
+                     real(s.run.skin));
   if (s.run.checkpoint_every)
     out += fmt::format("checkpoint_every = {}\n", real(*s.run.checkpoint_every));
   const ObserveSpec& o = s.observe;

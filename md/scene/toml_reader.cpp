@@ -7,14 +7,17 @@
 
 namespace granular::scene {
 
-std::string Range::describe() const {
+std::string Range::bounds() const {
   const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
   if (has_lo && has_hi)
-    return fmt::format("a finite number in {}{:g}, {:g}{}", lo_open ? '(' : '[', lo, hi,
-                       hi_open ? ')' : ']');
-  if (has_lo) return fmt::format("a finite number {} {:g}", lo_open ? ">" : ">=", lo);
-  if (has_hi) return fmt::format("a finite number {} {:g}", hi_open ? "<" : "<=", hi);
-  return "a finite number";
+    return fmt::format(" in {}{:g}, {:g}{}", lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']');
+  if (has_lo) return fmt::format(" {} {:g}", lo_open ? ">" : ">=", lo);
+  if (has_hi) return fmt::format(" {} {:g}", hi_open ? "<" : "<=", hi);
+  return "";
+}
+
+std::string Range::describe() const {
+  return "a finite number" + bounds();
 }
 
 bool Range::contains(double v) const {
@@ -28,7 +31,7 @@ TableReader::TableReader(const toml::table& table, std::string section, std::str
     : table_(table), section_(std::move(section)), origin_(std::move(origin)) {}
 
 const toml::node* TableReader::lookup(const std::string& key) {
-  known_.push_back(key);
+  if (std::find(known_.begin(), known_.end(), key) == known_.end()) known_.push_back(key);
   return table_.get(key);
 }
 
@@ -41,7 +44,9 @@ std::string TableReader::where(const toml::node* node) const {
 void TableReader::fail(const std::string& key, const std::string& what) const {
   const toml::node* node = table_.get(key);
   std::string prefix = section_.empty() ? key : fmt::format("[{}] {}", section_, key);
-  throw SceneError(fmt::format("{}: {}: {}", where(node ? node : nullptr), prefix, what));
+  // "key = value: rule" when the message starts with the value, else "key: message".
+  const char* join = what.rfind("= ", 0) == 0 ? " " : ": ";
+  throw SceneError(fmt::format("{}: {}{}{}", where(node), prefix, join, what));
 }
 
 static std::string render(const toml::node& node) {
@@ -71,13 +76,11 @@ std::optional<std::int64_t> TableReader::integer(const std::string& key, Range r
   const toml::node* node = lookup(key);
   if (!node) return std::nullopt;
   if (!node->is_integer()) {
-    fail(key, fmt::format("= {}: must be an integer in {}", render(*node),
-                          range.describe().substr(std::string("a finite number ").size())));
+    fail(key, fmt::format("= {}: must be an integer{}", render(*node), range.bounds()));
   }
   const auto v = *node->value<std::int64_t>();
   if (!range.contains(static_cast<double>(v)))
-    fail(key, fmt::format("= {}: must be an integer {}", v,
-                          range.describe().substr(std::string("a finite number ").size())));
+    fail(key, fmt::format("= {}: must be an integer{}", v, range.bounds()));
   return v;
 }
 
@@ -114,9 +117,9 @@ void TableReader::reject_unknown_keys() const {
     for (const auto& kn : known_) valid += (valid.empty() ? "" : ", ") + kn;
     const std::string near = nearest(key, known_);
     const std::string hint = near.empty() ? "" : fmt::format(" (did you mean '{}'?)", near);
-    const std::string label =
-        section_.empty() ? fmt::format("unknown section or key '{}'", key)
-                         : fmt::format("unknown key '{}' in [{}]", key, section_);
+    const std::string label = section_.empty()
+                                  ? fmt::format("unknown section or key '{}'", key)
+                                  : fmt::format("unknown key '{}' in [{}]", key, section_);
     throw SceneError(fmt::format("{}: {}{}; valid: {}", where(&node), label, hint, valid));
   }
 }
@@ -140,7 +143,10 @@ std::string nearest(const std::string& word, const std::vector<std::string>& can
   std::string best;
   std::size_t best_distance = std::max<std::size_t>(2, word.size() / 3) + 1;
   for (const auto& c : candidates) {
-    const std::size_t d = edit_distance(word, c);
+    std::size_t d = edit_distance(word, c);
+    // A truncated name ("heat" for "heating") is as near as a one-letter slip.
+    if (word.size() >= 3 && (c.rfind(word, 0) == 0 || word.rfind(c, 0) == 0))
+      d = std::min<std::size_t>(d, 1);
     if (d < best_distance) best_distance = d, best = c;
   }
   return best;

@@ -20,12 +20,20 @@ struct Range {
   double hi = std::numeric_limits<double>::infinity();
   bool lo_open = false;  // true: lo itself is not allowed
   bool hi_open = false;
-  std::string describe() const;
+  std::string describe() const;  // "a finite number in (0, 1]"
+  std::string bounds() const;    // " in (0, 1]", " >= 2", or ""
   bool contains(double v) const;
 };
 
-inline Range positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
-inline Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), false, false}; }
+inline Range positive() {
+  return {0.0, std::numeric_limits<double>::infinity(), true, false};
+}
+inline Range at_least(double lo) {
+  return {lo, std::numeric_limits<double>::infinity(), false, false};
+}
+inline Range non_negative() {
+  return {0.0, std::numeric_limits<double>::infinity(), false, false};
+}
 
 class TableReader {
  public:

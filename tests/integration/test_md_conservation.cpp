@@ -62,7 +62,8 @@ TEST(Conservation, VelocityVerletIsTimeReversible) {
   md::Particles start = forward.particles();
   forward.run_steps(400);
   md::Particles mid = forward.particles();
-  for (std::size_t i = 0; i < mid.size(); ++i) mid.vx[i] = -mid.vx[i], mid.vy[i] = -mid.vy[i], mid.vz[i] = -mid.vz[i];
+  for (std::size_t i = 0; i < mid.size(); ++i)
+    mid.vx[i] = -mid.vx[i], mid.vy[i] = -mid.vy[i], mid.vz[i] = -mid.vz[i];
   md::Engine back(std::move(mid), box, physics_with(std::nullopt, std::nullopt));
   back.run_steps(400);
   const md::Particles& end = back.particles();
@@ -111,7 +112,8 @@ TEST(EnergyBalance, ClosesToSecondOrderInDt) {
     md::Engine engine(start, box, physics_with(0.1, 0.25, dt));
     const double E0 = fixtures::total_energy(engine);
     engine.run_steps(std::llround(10.0 / dt));
-    residual[k] = fixtures::total_energy(engine) - E0 - (engine.heating_work() - engine.friction_work());
+    residual[k] =
+        fixtures::total_energy(engine) - E0 - (engine.heating_work() - engine.friction_work());
     EXPECT_LT(std::abs(residual[k]), 1e-3 * engine.friction_work()) << "dt = " << dt;
     EXPECT_GT(engine.friction_work(), 0.5);
   }

@@ -19,10 +19,12 @@ inline md::Particles random_gas(std::size_t n, const md::Box& box, double min_di
   SequentialRng rng(seed, Stream::kLatticeVacancies, 99);
   for (std::size_t i = 0; i < n; ++i) {
     for (;;) {
-      p.x[i] = rng.uniform() * box.L, p.y[i] = rng.uniform() * box.L, p.z[i] = rng.uniform() * box.L;
+      p.x[i] = rng.uniform() * box.L, p.y[i] = rng.uniform() * box.L,
+      p.z[i] = rng.uniform() * box.L;
       bool ok = true;
       for (std::size_t j = 0; j < i && ok; ++j) {
-        const double dx = box.minimum_image(p.x[i] - p.x[j]), dy = box.minimum_image(p.y[i] - p.y[j]),
+        const double dx = box.minimum_image(p.x[i] - p.x[j]),
+                     dy = box.minimum_image(p.y[i] - p.y[j]),
                      dz = box.minimum_image(p.z[i] - p.z[j]);
         ok = dx * dx + dy * dy + dz * dz > min_distance * min_distance;
       }
@@ -35,8 +37,7 @@ inline md::Particles random_gas(std::size_t n, const md::Box& box, double min_di
     p.vx[i] = s * rng.normal(), p.vy[i] = s * rng.normal(), p.vz[i] = s * rng.normal();
     m[0] += p.vx[i], m[1] += p.vy[i], m[2] += p.vz[i];
   }
-  for (std::size_t i = 0; i < n; ++i)
-    p.vx[i] -= m[0] / n, p.vy[i] -= m[1] / n, p.vz[i] -= m[2] / n;
+  for (std::size_t i = 0; i < n; ++i) p.vx[i] -= m[0] / n, p.vy[i] -= m[1] / n, p.vz[i] -= m[2] / n;
   return p;
 }
 
@@ -53,6 +54,8 @@ inline md::Particles relaxed_fluid(std::size_t n, double phi, double T, double r
   return relax.particles();
 }
 
-inline double total_energy(const md::Engine& e) { return e.kinetic_energy() + e.potential_energy(); }
+inline double total_energy(const md::Engine& e) {
+  return e.kinetic_energy() + e.potential_energy();
+}
 
 }  // namespace granular::fixtures

@@ -20,7 +20,8 @@ TEST(Heating, KickVarianceIsXiSquaredDt) {
   md::WhiteNoiseHeating heating(xi, dt, 42);
   heating.apply(p, 1);
   double sum2 = 0;
-  for (std::size_t i = 0; i < n; ++i) sum2 += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
+  for (std::size_t i = 0; i < n; ++i)
+    sum2 += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
   const double variance = sum2 / (3.0 * n);
   const double expected = xi * xi * dt * (n - 1.0) / n;
   EXPECT_NEAR(variance / expected, 1.0, 5 * std::sqrt(0.8 / (3.0 * n)));
@@ -42,7 +43,8 @@ TEST(Heating, TemperatureGrowsAtXiSquaredTimesNMinus1OverN) {
     double work = 0;
     for (int s = 1; s <= steps; ++s) work += heating.apply(p, s);
     double sum2 = 0;
-    for (std::size_t i = 0; i < n; ++i) sum2 += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
+    for (std::size_t i = 0; i < n; ++i)
+      sum2 += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
     EXPECT_NEAR(work, 0.5 * sum2, 1e-12);  // the reported work is the kinetic energy added
     mean_T += sum2 / (3.0 * n) / replicas;
   }

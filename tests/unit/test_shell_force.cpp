@@ -43,8 +43,10 @@ void reference_forces(const md::Particles& p, const md::Box& box, const md::Shel
       const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
       for (int a = 0; a < 3; ++a) {
         f[3 * i + a] += F * d[a] / r;
-        if (mu > 0 && gn > 2 * mu * F * dt) f[3 * i + a] -= mu * F * g[a] / gn;
-        else if (mu > 0) f[3 * i + a] -= g[a] / (2 * dt);  // the documented cap near g = 0
+        if (mu > 0 && gn > 2 * mu * F * dt)
+          f[3 * i + a] -= mu * F * g[a] / gn;
+        else if (mu > 0)
+          f[3 * i + a] -= g[a] / (2 * dt);  // the documented cap near g = 0
       }
     }
 }
@@ -58,7 +60,8 @@ void expect_kernel_matches_reference(md::Particles p, const md::Box& box, double
   const md::Particles& q = engine.particles();
   int interacting = 0;
   for (std::size_t i = 0; i < q.size(); ++i) {
-    const double scale = 1.0 + std::abs(ref[3 * i]) + std::abs(ref[3 * i + 1]) + std::abs(ref[3 * i + 2]);
+    const double scale =
+        1.0 + std::abs(ref[3 * i]) + std::abs(ref[3 * i + 1]) + std::abs(ref[3 * i + 2]);
     EXPECT_NEAR(q.fx[i], ref[3 * i], 1e-11 * scale);
     EXPECT_NEAR(q.fy[i], ref[3 * i + 1], 1e-11 * scale);
     EXPECT_NEAR(q.fz[i], ref[3 * i + 2], 1e-11 * scale);
@@ -86,8 +89,8 @@ TEST(PairKernel, MatchesTheReferenceAcrossFacesEdgesAndCorners) {
                              {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
   md::Particles p(14);
   for (int k = 0; k < 7; ++k) {
-    const double norm = std::sqrt(dirs[k][0] * dirs[k][0] + dirs[k][1] * dirs[k][1] +
-                                  dirs[k][2] * dirs[k][2]);
+    const double norm =
+        std::sqrt(dirs[k][0] * dirs[k][0] + dirs[k][1] * dirs[k][1] + dirs[k][2] * dirs[k][2]);
     const double d = 1.03 + 0.008 * k;
     double a[3], b[3];
     for (int c = 0; c < 3; ++c) {

@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# End-to-end checks of the `granular` command line: exit codes, nothing written on bad input, and
+# a run killed with SIGKILL (or stopped with SIGINT) that resumes to bitwise the same files as an
+# uninterrupted run. Usage: test_cli.sh PATH/TO/granular
+set -u
+granular=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+failures=0
+check() {  # check DESCRIPTION COMMAND... : the command must succeed
+  if "${@:2}"; then echo "ok: $1"; else echo "FAILED: $1"; failures=$((failures + 1)); fi
+}
+expect_exit() {  # expect_exit CODE DESCRIPTION -- COMMAND...
+  local want=$1 what=$2; shift 3
+  "$@" >out.txt 2>err.txt
+  local got=$?
+  if [ "$got" -eq "$want" ]; then echo "ok: $what (exit $got)"; else
+    echo "FAILED: $what: exit $got, wanted $want"; cat err.txt; failures=$((failures + 1)); fi
+}
+
+cat > scene.toml <<'TOML'
+version = 1
+[system]
+particles = 1200
+volume_fraction = 0.15
+seed = 5
+[friction]
+mu = 0.1
+[heating]
+xi = 0.3
+[init]
+relax_time = 0.5
+[run]
+time = 4.0
+checkpoint_every = 0.25
+[observe]
+thermo_every = 0.05
+sonine_every = 0.5
+msd_every = 0.1
+TOML
+
+# Bad input: exit 2, a message naming field and value, and no run directory created.
+sed 's/xi = 0.3/xi = -0.3/' scene.toml > bad.toml
+expect_exit 2 "negative xi is rejected" -- "$granular" run bad.toml -o bad_run
+check "the message names field, value and range" grep -q "\[heating\] xi = -0.3: must be a finite number >= 0" err.txt
+check "nothing is created for a rejected scene" test ! -e bad_run
+expect_exit 2 "an unreadable scene is rejected" -- "$granular" run missing.toml -o missing_run
+check "nothing is created for an unreadable scene" test ! -e missing_run
+mkdir foreign && echo keep > foreign/notes.txt
+expect_exit 4 "a foreign output directory is refused" -- "$granular" run scene.toml -o foreign
+check "the foreign directory is untouched" test "$(ls foreign)" = notes.txt
+expect_exit 2 "an unknown option is rejected" -- "$granular" run scene.toml --thread 2
+
+# Reference: an uninterrupted run.
+expect_exit 0 "the reference run completes" -- "$granular" run scene.toml -o straight --threads 2
+expect_exit 0 "a complete run is recognised, not redone" -- "$granular" run scene.toml -o straight
+
+# SIGKILL at a random moment after the first checkpoint, then resume.
+"$granular" run scene.toml -o killed --threads 2 >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 400); do [ -f killed/checkpoint.bin ] && break; sleep 0.01; done
+sleep "0.$((RANDOM % 5))"
+kill -KILL "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+check "the killed run left a checkpoint" test -f killed/checkpoint.bin
+check "the killed run is not marked complete" test ! -f killed/summary.json
+expect_exit 2 "rerunning an unfinished run points to --resume" -- "$granular" run scene.toml -o killed
+check "the hint names --resume" grep -q -- "--resume killed" err.txt
+expect_exit 0 "the killed run resumes" -- "$granular" run --resume killed --threads 1
+for f in thermo.csv sonine.csv msd.csv; do
+  check "$f after SIGKILL + resume equals the uninterrupted run" cmp -s straight/$f killed/$f
+done
+
+# SIGINT writes a checkpoint and exits 130 with a resume hint.
+"$granular" run scene.toml -o interrupted >/dev/null 2>err.txt &
+pid=$!
+for _ in $(seq 1 400); do [ -f interrupted/checkpoint.bin ] && break; sleep 0.01; done
+kill -INT "$pid"
+wait "$pid"
+code=$?
+if [ "$code" -eq 130 ]; then
+  echo "ok: SIGINT exits 130"
+  check "SIGINT says how to resume" grep -q "granular run --resume interrupted" err.txt
+  expect_exit 0 "the interrupted run resumes" -- "$granular" run --resume interrupted
+  check "thermo.csv after SIGINT + resume equals the uninterrupted run" cmp -s straight/thermo.csv interrupted/thermo.csv
+elif [ "$code" -eq 0 ]; then
+  echo "ok: the run finished before SIGINT arrived (nothing to check)"
+else
+  echo "FAILED: SIGINT gave exit $code"; failures=$((failures + 1))
+fi
+
+# The resolved scene reproduces the run.
+expect_exit 0 "the resolved scene runs" -- "$granular" run straight/scene.toml -o again
+check "running the resolved scene reproduces thermo.csv" cmp -s straight/thermo.csv again/thermo.csv
+
+echo "cli: $failures failure(s)"
+[ "$failures" -eq 0 ]

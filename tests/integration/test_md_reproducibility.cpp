@@ -1,0 +1,133 @@
+// Same seed, same bits: across thread counts, and across a checkpoint and resume. And a scene
+// without friction or heating builds neither.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include <omp.h>
+
+#include "atomic_file.hpp"
+#include "run_directory.hpp"
+#include "scene.hpp"
+#include "simulation.hpp"
+
+using namespace granular;
+
+namespace {
+
+const char* kScene = R"(version = 1
+[system]
+particles = 1500
+volume_fraction = 0.2
+seed = 77
+[friction]
+mu = 0.1
+[heating]
+xi = 0.4
+[init]
+relax_time = 0.5
+[run]
+time = 1.0
+[observe]
+thermo_every = 0.05
+sonine_every = 0.25
+msd_every = 0.1
+vdf = { from = 0.2, every = 0.1 }
+tagged = { count = 3, every = 0.1 }
+)";
+
+std::string fresh_dir(const std::string& name) {
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("granular_test_" + name)).string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+bool same_bits(const md::Particles& a, const md::Particles& b) {
+  auto eq = [](const std::vector<double>& x, const std::vector<double>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * 8) == 0;
+  };
+  return eq(a.x, b.x) && eq(a.y, b.y) && eq(a.z, b.z) && eq(a.vx, b.vx) && eq(a.vy, b.vy) &&
+         eq(a.vz, b.vz) && eq(a.friction_work, b.friction_work) && a.tag == b.tag;
+}
+
+std::string run_to_end(const scene::Scene& s, const std::string& dir, int threads) {
+  omp_set_num_threads(threads);
+  md::prepare_run_directory(dir, scene::to_toml(s));
+  md::Simulation sim(s, dir);
+  sim.run(nullptr);
+  return io::read_file(dir + "/thermo.csv") + io::read_file(dir + "/sonine.csv") +
+         io::read_file(dir + "/msd.csv") + io::read_file(dir + "/vdf.csv") +
+         io::read_file(dir + "/tagged.csv");
+}
+
+}  // namespace
+
+TEST(Reproducibility, OneAndTwoThreadsGiveIdenticalOutput) {
+  const scene::Scene s = scene::parse_scene(kScene, "test");
+  const std::string one = run_to_end(s, fresh_dir("threads1"), 1);
+  const std::string two = run_to_end(s, fresh_dir("threads2"), 2);
+  EXPECT_EQ(one, two);
+  EXPECT_GT(one.size(), 1000u);
+}
+
+TEST(Reproducibility, ResumeFromACheckpointIsBitwiseIdentical) {
+  const scene::Scene s = scene::parse_scene(kScene, "test");
+  omp_set_num_threads(2);
+  md::Simulation straight(s, fresh_dir("straight"));
+  straight.run(nullptr);
+
+  const std::string dir = fresh_dir("interrupted");
+  md::prepare_run_directory(dir, scene::to_toml(s));
+  {
+    // Stop at an odd step, between observer samples and neighbour-list builds, as a signal would.
+    md::Simulation first(s, dir);
+    const md::RunOutcome partial = first.run(nullptr, nullptr, 1237);
+    EXPECT_FALSE(partial.complete);
+    EXPECT_EQ(first.engine().step_count(), 1237);
+  }
+  md::Simulation resumed = md::Simulation::resume(s, dir);
+  EXPECT_TRUE(resumed.run(nullptr).complete);
+  EXPECT_EQ(resumed.engine().step_count(), straight.engine().step_count());
+  EXPECT_TRUE(same_bits(resumed.engine().particles(), straight.engine().particles()));
+  resumed.write_outputs();
+  const std::string straight_dir = fresh_dir("straight_out");
+  for (const auto& o : straight.observers()) o->write(straight_dir);
+  for (const char* f : {"thermo.csv", "sonine.csv", "msd.csv", "vdf.csv", "tagged.csv"})
+    EXPECT_EQ(io::read_file(dir + "/" + f), io::read_file(straight_dir + "/" + f)) << f;
+}
+
+TEST(Scenes, WithoutFrictionOrHeatingNoFrictionOrRngCodeRuns) {
+  scene::Scene s = scene::parse_scene(kScene, "test");
+  s.friction.reset();
+  s.heating.reset();
+  md::Simulation sim(s, fresh_dir("plain"));
+  sim.run(nullptr);
+  const auto ops = sim.engine().operations();
+  EXPECT_EQ(ops, (std::vector<std::string>{"velocity_verlet", "pair:shell"}));
+  EXPECT_EQ(sim.engine().random_draws(), 0u);
+  EXPECT_FALSE(sim.engine().particles().has_friction_forces());
+  EXPECT_EQ(sim.engine().friction_work(), 0.0);
+
+  md::Simulation full(scene::parse_scene(kScene, "test"), fresh_dir("full"));
+  full.run(nullptr);
+  EXPECT_EQ(full.engine().operations(),
+            (std::vector<std::string>{"velocity_verlet", "pair:shell+solid_friction",
+                                      "white_noise_heating"}));
+  EXPECT_EQ(full.engine().random_draws(), 3u * 1500u * 2000u);
+}
+
+TEST(RunDirectory, RefusesADirectoryOfAnotherScene) {
+  const std::string dir = fresh_dir("other");
+  std::filesystem::remove_all(dir);
+  md::prepare_run_directory(dir, "version = 1\n# scene A\n");
+  EXPECT_THROW(md::prepare_run_directory(dir, "version = 1\n# scene B\n"), io::IoError);
+  EXPECT_EQ(md::prepare_run_directory(dir, "version = 1\n# scene A\n"),
+            md::RunDirectoryState::kIncomplete);
+  const std::string junk = fresh_dir("junk");
+  io::write_file_atomically(junk + "/notes.txt", "mine");
+  EXPECT_THROW(md::prepare_run_directory(junk, "version = 1\n"), io::IoError);
+  EXPECT_EQ(io::read_file(junk + "/notes.txt"), "mine");
+}
