@@ -1,8 +1,5 @@
 #include "commands.hpp"
 namespace granular::app {
-Command add_predict_command(CLI::App&) {
-  return [] { return 2; };
-}
 Command add_dsmc_command(CLI::App&) {
   return [] { return 2; };
 }

@@ -1,2 +1,11 @@
-add_library(granular_kinetic sonine.cpp rng.cpp)
+# Boost 1.74's uBLAS (Rosenbrock4's matrix type) uses std::allocator members removed in C++20,
+# so the Odeint adapters build as C++17 in a target of their own.
+add_library(granular_odeint STATIC odeint_solvers.cpp)
+set_target_properties(granular_odeint PROPERTIES CXX_STANDARD 17)
+target_include_directories(granular_odeint PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(granular_odeint PUBLIC Boost::headers)
+
+add_library(granular_kinetic sonine.cpp rng.cpp cooling_model.cpp cooling_fit.cpp cvode_solver.cpp)
 target_include_directories(granular_kinetic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR})
+target_link_libraries(granular_kinetic PUBLIC granular_odeint GSL::gsl SUNDIALS::cvode SUNDIALS::nvecserial OpenMP::OpenMP_CXX)
+target_link_libraries(granular_odeint PRIVATE granular_kinetic)

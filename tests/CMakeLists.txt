@@ -21,3 +21,6 @@ granular_test(test_md_reproducibility integration integration/test_md_reproducib
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:granular>)
 set_tests_properties(cli.end_to_end PROPERTIES LABELS integration TIMEOUT 300)
 granular_test(test_md_hard_cases unit unit/test_md_hard_cases.cpp)
+set(GRANULAR_TEST_LIBS granular_kinetic)
+granular_test(test_cooling_ode unit unit/test_cooling_ode.cpp)
+set(GRANULAR_TEST_LIBS granular_md)

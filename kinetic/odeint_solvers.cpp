@@ -1,0 +1,135 @@
+// Boost.Odeint adapters (adaptive Dormand-Prince 5(4) and Rosenbrock 4), the closed form as a
+// solver, and the solver registry: a plain table of names and factories.
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+
+#include <boost/numeric/odeint.hpp>
+
+#include "temperature_solvers.hpp"
+
+namespace granular::kinetic {
+
+std::unique_ptr<TemperatureSolver> make_cvode_solver(bool bdf, double rtol);
+
+namespace {
+
+namespace ode = boost::numeric::odeint;
+
+class Dopri5Solver final : public TemperatureSolver {
+ public:
+  explicit Dopri5Solver(double rtol) : rtol_(rtol) {}
+  std::string name() const override { return "odeint-dopri5"; }
+  std::vector<double> solve(const CoolingModel& m, double T0,
+                            const std::vector<double>& times) const override {
+    check_inputs(m, T0);
+    using State = std::array<double, 1>;
+    State y{T0};
+    auto stepper = ode::make_controlled(absolute_tolerance(m, T0, rtol_), rtol_,
+                                        ode::runge_kutta_dopri5<State>());
+    std::vector<double> out;
+    double t = 0;
+    for (double target : times) {
+      if (target > t) {
+        ode::integrate_adaptive(
+            stepper, [&m](const State& x, State& dx, double) { dx[0] = m.rhs(x[0]); }, y, t, target,
+            std::max(1e-12, 1e-6 * (target - t)));
+        t = target;
+      }
+      out.push_back(std::max(y[0], 0.0));
+    }
+    return out;
+  }
+
+ private:
+  double rtol_;
+};
+
+class Rosenbrock4Solver final : public TemperatureSolver {
+ public:
+  explicit Rosenbrock4Solver(double rtol) : rtol_(rtol) {}
+  std::string name() const override { return "odeint-rosenbrock4"; }
+  std::vector<double> solve(const CoolingModel& m, double T0,
+                            const std::vector<double>& times) const override {
+    check_inputs(m, T0);
+    using Vector = boost::numeric::ublas::vector<double>;
+    using Matrix = boost::numeric::ublas::matrix<double>;
+    Vector y(1);
+    y(0) = T0;
+    auto system = std::make_pair([&m](const Vector& x, Vector& dx, double) { dx(0) = m.rhs(x(0)); },
+                                 [&m](const Vector& x, Matrix& J, double, Vector& dfdt) {
+                                   J(0, 0) = m.jacobian(x(0));
+                                   dfdt(0) = 0.0;
+                                 });
+    auto stepper =
+        ode::make_controlled(absolute_tolerance(m, T0, rtol_), rtol_, ode::rosenbrock4<double>());
+    std::vector<double> out;
+    double t = 0;
+    for (double target : times) {
+      if (target > t) {
+        ode::integrate_adaptive(stepper, system, y, t, target,
+                                std::max(1e-12, 1e-6 * (target - t)));
+        t = target;
+      }
+      out.push_back(std::max(y(0), 0.0));
+    }
+    return out;
+  }
+
+ private:
+  double rtol_;
+};
+
+class ClosedFormSolver final : public TemperatureSolver {
+ public:
+  std::string name() const override { return "closed-form"; }
+  std::vector<double> solve(const CoolingModel& m, double T0,
+                            const std::vector<double>& times) const override {
+    const ClosedForm exact(m, T0);
+    std::vector<double> out;
+    for (double t : times) out.push_back(exact.temperature(t));
+    return out;
+  }
+};
+
+struct Entry {
+  const char* name;
+  std::function<std::unique_ptr<TemperatureSolver>(double)> make;
+};
+
+const std::vector<Entry>& registry() {
+  static const std::vector<Entry> table = {
+      {"cvode-bdf", [](double r) { return make_cvode_solver(true, r); }},
+      {"cvode-adams", [](double r) { return make_cvode_solver(false, r); }},
+      {"odeint-dopri5", [](double r) { return std::make_unique<Dopri5Solver>(r); }},
+      {"odeint-rosenbrock4", [](double r) { return std::make_unique<Rosenbrock4Solver>(r); }},
+      {"closed-form", [](double) { return std::make_unique<ClosedFormSolver>(); }},
+  };
+  return table;
+}
+
+}  // namespace
+
+double absolute_tolerance(const CoolingModel& m, double T0, double rtol) {
+  const double Ts = m.steady_temperature();
+  const double scale = std::max(T0, std::isfinite(Ts) ? Ts : 0.0);
+  return rtol * 1e-30 * (scale > 0 ? scale : 1.0);
+}
+
+std::unique_ptr<TemperatureSolver> make_temperature_solver(std::string_view name, double rtol) {
+  if (!(rtol > 0 && rtol < 1))
+    throw std::invalid_argument("--rtol = " + std::to_string(rtol) + ": must be in (0, 1)");
+  for (const auto& e : registry())
+    if (name == e.name) return e.make(rtol);
+  std::string valid;
+  for (const auto& e : registry()) valid += std::string(valid.empty() ? "" : ", ") + e.name;
+  throw std::invalid_argument("solver '" + std::string(name) + "' is unknown; valid: " + valid);
+}
+
+std::vector<std::string> temperature_solver_names() {
+  std::vector<std::string> names;
+  for (const auto& e : registry()) names.emplace_back(e.name);
+  return names;
+}
+
+}  // namespace granular::kinetic
