@@ -1,12 +1,5 @@
 #include "commands.hpp"
 namespace granular::app {
-Command add_dsmc_command(CLI::App&) {
-  return [] { return 2; };
-}
-Command add_sde_command(CLI::App&) {
-  return [] { return 2; };
-}
-Command add_bench_command(CLI::App&) {
-  return [] { return 2; };
-}
+Command add_dsmc_command(CLI::App&) { return [] { return 2; }; }
+Command add_bench_command(CLI::App&) { return [] { return 2; }; }
 }  // namespace granular::app
