@@ -1,5 +1,6 @@
 #include "commands.hpp"
 namespace granular::app {
-Command add_dsmc_command(CLI::App&) { return [] { return 2; }; }
-Command add_bench_command(CLI::App&) { return [] { return 2; }; }
+Command add_bench_command(CLI::App&) {
+  return [] { return 2; };
+}
 }  // namespace granular::app

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "estimate.hpp"
+
 namespace granular::kinetic {
 
 struct DryFrictionSde {
@@ -29,17 +31,13 @@ enum class SdeScheme {
 struct SdeRunSpec {
   std::int64_t walkers = 10000;
   double dt = 1e-3;
-  double burn_in = 10.0;       // discarded start (times D/Delta^2)
-  double sample_time = 50.0;   // averaging window after the burn-in
-  double block = 5.0;          // MSD block B for the diffusion constant (>> D/Delta^2)
+  double burn_in = 10.0;      // discarded start (times D/Delta^2)
+  double sample_time = 50.0;  // averaging window after the burn-in
+  double block = 5.0;         // MSD block B for the diffusion constant (>> D/Delta^2)
   std::uint64_t seed = 1;
   SdeScheme scheme = SdeScheme::kProximalSplitting;
   int bins = 80;
-  double v_max = 8.0;          // histogram of v_x over [-v_max, v_max]
-};
-
-struct Estimate {
-  double value = 0, error = 0;  // error: standard error over independent walkers or blocks
+  double v_max = 8.0;  // histogram of v_x over [-v_max, v_max]
 };
 
 struct SdeStatistics {

@@ -54,7 +54,7 @@ class SequentialRng {
     __extension__ using u128 = unsigned __int128;
     return static_cast<std::uint64_t>((static_cast<u128>(bits()) * n) >> 64);
   }
-  // Standard normal by the Box-Muller transform, both outputs used.
+  // Standard normal (Marsaglia's polar method), both outputs of a pair used.
   double normal();
 
   std::uint64_t position() const { return counter_.v[0] * 4 + next_; }

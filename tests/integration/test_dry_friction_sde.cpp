@@ -25,13 +25,15 @@ SdeRunSpec quick_run(SdeScheme scheme) {
 // gives -2.0% in <v^2> and -1.3% in <|v|> at dt = 0.01, shrinking about linearly with dt; Euler-
 // Maruyama +0.6% in <|v|> at dt = 0.01. At dt = 0.002 both stay under 1%, the stated allowance.
 void expect_matches(const Estimate& e, double exact, const char* what) {
-  EXPECT_NEAR(e.value, exact, 5 * e.error + 0.01 * exact) << what << " = " << e.value << " +- " << e.error;
+  EXPECT_NEAR(e.value, exact, 5 * e.error + 0.01 * exact)
+      << what << " = " << e.value << " +- " << e.error;
 }
 
 double l1_distance(const SdeStatistics& s, const SdeExact& x) {
   double d = 0;
   const double width = s.bin_centres[1] - s.bin_centres[0];
-  for (std::size_t k = 0; k < s.density.size(); ++k) d += std::abs(s.density[k] - x.density(s.bin_centres[k])) * width;
+  for (std::size_t k = 0; k < s.density.size(); ++k)
+    d += std::abs(s.density[k] - x.density(s.bin_centres[k])) * width;
   return d;
 }
 
@@ -55,7 +57,8 @@ TEST_P(SdeModel, StationaryMomentsDiffusionAndDensityMatchTheExactResults) {
 
 INSTANTIATE_TEST_SUITE_P(Models, SdeModel,
                          ::testing::Combine(::testing::Values(1, 3),
-                                            ::testing::Values(SdeScheme::kEulerMaruyama, SdeScheme::kProximalSplitting)));
+                                            ::testing::Values(SdeScheme::kEulerMaruyama,
+                                                              SdeScheme::kProximalSplitting)));
 
 // The 1D sign(v) model and the 3D vector model differ: the 3D per-component variance is
 // D^2/Delta^2, twice the 1D variance D^2/(2 Delta^2), and the v_x densities differ at 0
