@@ -1,0 +1,222 @@
+// granular bench md | md-memory | accuracy: MD throughput as ratios, and accuracy against cost.
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+
+#include "bench_support.hpp"
+#include "cli_helpers.hpp"
+#include "plot.hpp"
+
+namespace granular::app {
+namespace {
+
+md::Physics model_physics(bool full, double dt = 0.0005, double skin = 0.15) {
+  md::Physics ph;
+  ph.dt = dt;
+  ph.skin = skin;
+  if (full) ph.mu = 0.1, ph.xi = 0.25;
+  return ph;
+}
+
+// Atom-steps per second of `steps` steps from `start`, median of `repeats`.
+double throughput(const md::Particles& start, const md::Box& box, const md::Physics& ph,
+                  int threads, int steps, int repeats) {
+  omp_set_num_threads(threads);
+  std::vector<double> rates;
+  for (int r = 0; r < repeats; ++r) {
+    md::Engine engine(start, box, ph);
+    engine.run_steps(10);  // first rebuilds and page faults out of the timing
+    const double s = seconds_of([&] { engine.run_steps(steps); });
+    rates.push_back(static_cast<double>(start.size()) * steps / s);
+  }
+  return median(rates);
+}
+
+// Peak RSS of a child process that holds one engine of n particles (full model, phi = 0.40).
+double child_bytes_per_particle(std::size_t n) {
+  const std::string cmd =
+      fmt::format("/proc/{}/exe bench md-memory --particles {} 2>/dev/null", getpid(), n);
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return NAN;
+  double bytes = NAN;
+  if (std::fscanf(pipe, "%lf", &bytes) != 1) bytes = NAN;
+  pclose(pipe);
+  return bytes / static_cast<double>(n);
+}
+
+int bench_md(const std::vector<double>& sizes, int repeats, const std::string& dir) {
+  BenchTable table({"phi", "N", "model", "threads", "atom_steps_per_s", "full/conservative",
+                    "2T/1T", "cost_vs_N4000"});
+  std::map<std::string, double> rate;
+  auto key = [](double phi, double n, bool full, int t) {
+    return fmt::format("{}:{}:{}:{}", phi, n, full, t);
+  };
+  for (double phi : {0.10, 0.40})
+    for (double n : sizes) {
+      md::Box box;
+      const md::Particles start = melted_fluid(static_cast<std::size_t>(n), phi, 1, 300, box);
+      const int steps = std::max(100, static_cast<int>(3e7 / n));
+      for (bool full : {false, true})
+        for (int t : {1, 2}) {
+          const double r = throughput(start, box, model_physics(full), t, steps, repeats);
+          rate[key(phi, n, full, t)] = r;
+          const double conservative =
+              rate.count(key(phi, n, false, t)) ? rate[key(phi, n, false, t)] : NAN;
+          const double one = rate.count(key(phi, n, full, 1)) ? rate[key(phi, n, full, 1)] : NAN;
+          const double small =
+              rate.count(key(phi, sizes[0], full, t)) ? rate[key(phi, sizes[0], full, t)] : NAN;
+          table.add({fmt::format("{:.2f}", phi), fmt::format("{:.0f}", n),
+                     full ? "full" : "conservative", std::to_string(t), fmt::format("{:.3g}", r),
+                     full ? fmt::format("{:.3f}", r / conservative) : "",
+                     t == 2 ? fmt::format("{:.3f}", r / one) : "",
+                     fmt::format("{:.3f}", small / r)});
+          fmt::print(stderr, "bench md: phi {:.2f} N {:.0f} {} {}T: {:.3g} atom-steps/s\n", phi, n,
+                     full ? "full" : "conservative", t, r);
+        }
+    }
+  table.print();
+  table.write_csv(dir + "/md.csv");
+  const double n_max = sizes.back();
+  fmt::print(
+      "peak memory at N = {:.0f} (full model, phi = 0.40, own process): {:.0f} bytes/particle\n",
+      n_max, child_bytes_per_particle(static_cast<std::size_t>(n_max)));
+  fmt::print(
+      "(full/conservative, 2T/1T: ratios within this run; cost_vs_N4000: time per atom-step "
+      "relative to the "
+      "smallest N)\n-> {}/md.csv\n",
+      dir);
+  return 0;
+}
+
+int bench_md_memory(std::size_t n) {
+  md::Box box;
+  md::Particles start = melted_fluid(n, 0.40, 1, 20, box);
+  md::Engine engine(std::move(start), box, model_physics(true));
+  engine.run_steps(50);
+  fmt::print("{:.0f}\n", peak_rss_bytes());
+  return 0;
+}
+
+// Time-averaged T over [from, to] of a heated frictional run, and the wall time it took.
+std::pair<double, double> steady_temperature(const md::Particles& start, const md::Box& box,
+                                             double dt, double from, double to) {
+  md::Engine engine(start, box, model_physics(true, dt));
+  double sum = 0;
+  int samples = 0;
+  const double wall = seconds_of([&] {
+    engine.run_steps(std::llround(from / dt));
+    const std::int64_t every = std::llround(0.1 / dt);
+    for (std::int64_t s = 0; s < std::llround((to - from) / dt); s += every) {
+      engine.run_steps(every);
+      sum += 2.0 * engine.kinetic_energy() / 3.0;
+      ++samples;
+    }
+  });
+  return {sum / samples, wall / to};
+}
+
+int bench_accuracy(int particles, const std::string& dir) {
+  omp_set_num_threads(2);
+  md::Box box;
+  const md::Particles dense = melted_fluid(static_cast<std::size_t>(particles), 0.40, 2, 2000, box);
+  md::Box dilute_box;
+  const md::Particles dilute =
+      melted_fluid(static_cast<std::size_t>(particles), 0.10, 3, 2000, dilute_box);
+  const std::vector<double> dts = {0.002, 0.001, 0.0005, 0.00025, 0.000125};
+  std::vector<double> drift, Ts, wall;
+  for (double dt : dts) {
+    md::Engine engine(dense, box, model_physics(false, dt));
+    const double E0 = engine.kinetic_energy() + engine.potential_energy();
+    double worst = 0;
+    const double w = seconds_of([&] {
+      for (int k = 0; k < 20; ++k) {
+        engine.run_steps(std::llround(0.5 / dt));
+        worst = std::max(worst, std::abs(engine.kinetic_energy() + engine.potential_energy() - E0));
+      }
+    });
+    drift.push_back(worst / E0 / 10.0);
+    wall.push_back(w / 10.0);
+    Ts.push_back(steady_temperature(dilute, dilute_box, dt, 40.0, 100.0).first);
+    fmt::print(stderr, "bench accuracy: dt {} done\n", dt);
+  }
+  BenchTable table({"dt", "energy_excursion_per_time_phi040", "T_s", "T_s_rel_error_vs_smallest_dt",
+                    "wall_s_per_time_phi040"});
+  std::string fastest = "none";
+  for (std::size_t i = 0; i < dts.size(); ++i) {
+    const double err = Ts[i] / Ts.back() - 1.0;
+    table.add({fmt::format("{}", dts[i]), fmt::format("{:.3g}", drift[i]),
+               fmt::format("{:.5f}", Ts[i]), fmt::format("{:+.4f}", err),
+               fmt::format("{:.4g}", wall[i])});
+    if (fastest == "none" && std::abs(err) < 0.01) fastest = fmt::format("{}", dts[i]);
+  }
+  table.print();
+  table.write_csv(dir + "/accuracy_dt.csv");
+  fmt::print(
+      "fastest dt with T_s within 1% of dt = {}: {} (T_s averaged over t in [40, 100], N = {}, phi "
+      "= 0.10; "
+      "its own noise is ~0.3%)\n",
+      dts.back(), fastest, particles);
+  BenchTable skins({"skin", "atom_steps_per_s_phi040", "relative_to_0.15"});
+  std::vector<double> skin_values = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4}, rates;
+  for (double s : skin_values)
+    rates.push_back(throughput(dense, box, model_physics(true, 0.0005, s), 2, 2000, 3));
+  for (std::size_t i = 0; i < skin_values.size(); ++i)
+    skins.add({fmt::format("{}", skin_values[i]), fmt::format("{:.3g}", rates[i]),
+               fmt::format("{:.3f}", rates[i] / rates[2])});
+  skins.print();
+  skins.write_csv(dir + "/accuracy_skin.csv");
+  make_figure(
+      dir, "accuracy_dt",
+      "set datafile separator ','\nset logscale xy\nset xlabel 'wall seconds per unit of simulated "
+      "time'\n"
+      "set ylabel 'error'\nset key top right\n"
+      "plot 'accuracy_dt.csv' u 5:2 w lp pt 7 t 'energy excursion per unit time (phi = 0.40, mu = "
+      "0)', "
+      "'' u 5:(abs($4)+1e-6) w lp pt 5 t '|T_s error| against the smallest dt (phi = 0.10)'");
+  fmt::print("-> {}/accuracy_dt.csv, accuracy_skin.csv, accuracy_dt.png\n", dir);
+  return 0;
+}
+
+}  // namespace
+
+void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)> set) {
+  auto* md = bench.add_subcommand(
+      "md", "MD atom-steps/s: phi, N, conservative vs full model, 1 and 2 threads");
+  auto sizes = std::make_shared<std::string>("4000,32000,350000");
+  auto repeats = std::make_shared<int>(3);
+  auto out = std::make_shared<std::string>("runs/bench");
+  md->add_option("--sizes", *sizes, "particle numbers, a,b,c");
+  md->add_option("--repeats", *repeats, "repeats per configuration (the median is reported)")
+      ->check(CLI::Range(1, 99));
+  md->add_option("-o,--output", *out, "output directory");
+  md->callback([=] {
+    set([=] {
+      prepare_bench_directory(*out);
+      return bench_md(parse_value_list(*sizes, "--sizes"), *repeats, *out);
+    });
+  });
+  auto* memory = bench.add_subcommand("md-memory", "peak RSS of one engine (used by bench md)");
+  auto n = std::make_shared<std::size_t>(350000);
+  memory->add_option("--particles", *n, "particles");
+  memory->callback([=] { set([=] { return bench_md_memory(*n); }); });
+  auto* accuracy = bench.add_subcommand(
+      "accuracy", "MD error against wall time: dt and the neighbour-list skin");
+  auto particles = std::make_shared<int>(4000);
+  accuracy->add_option("--particles", *particles, "particles");
+  accuracy->add_option("-o,--output", *out, "output directory");
+  accuracy->callback([=] {
+    set([=] {
+      prepare_bench_directory(*out);
+      return bench_accuracy(*particles, *out);
+    });
+  });
+}
+
+}  // namespace granular::app

@@ -1,0 +1,36 @@
+// Shared pieces of the benchmarks: a results table printed and written as CSV, medians of
+// repeats, peak memory, and the small MD set-ups the MD benchmarks time.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "engine.hpp"
+
+namespace granular::app {
+
+class BenchTable {
+ public:
+  explicit BenchTable(std::vector<std::string> columns) : columns_(std::move(columns)) {}
+  void add(std::vector<std::string> row);
+  void print() const;
+  void write_csv(const std::string& path) const;
+
+ private:
+  std::vector<std::string> columns_;
+  std::vector<std::vector<std::string>> rows_;
+};
+
+// A benchmark output directory, shared by every `granular bench` verb (marked by BENCH).
+void prepare_bench_directory(const std::string& dir);
+
+double median(std::vector<double> v);
+double seconds_of(const std::function<void()>& work);
+double peak_rss_bytes();  // the process's peak resident set (getrusage)
+
+// A melted fcc fluid of n particles at phi and T = 1, after `melt_steps` elastic steps.
+md::Particles melted_fluid(std::size_t n, double phi, std::uint64_t seed, int melt_steps,
+                           md::Box& box);
+
+}  // namespace granular::app
