@@ -55,7 +55,7 @@ int bench_ode(const std::string& dir) {
     }
   table.print();
   table.write_csv(dir + "/ode_work_precision.csv");
-  make_figure(
+  validate::make_figure(
       dir, "ode_work_precision",
       "set datafile separator ','\nset logscale xy\nset xlabel 'max relative error against the "
       "closed form'\n"

@@ -172,7 +172,7 @@ int bench_accuracy(int particles, const std::string& dir) {
                fmt::format("{:.3f}", rates[i] / rates[2])});
   skins.print();
   skins.write_csv(dir + "/accuracy_skin.csv");
-  make_figure(
+  validate::make_figure(
       dir, "accuracy_dt",
       "set datafile separator ','\nset logscale xy\nset xlabel 'wall seconds per unit of simulated "
       "time'\n"

@@ -14,5 +14,7 @@ Command add_predict_command(CLI::App& cli);
 Command add_dsmc_command(CLI::App& cli);
 Command add_sde_command(CLI::App& cli);
 Command add_bench_command(CLI::App& cli);
+Command add_validate_command(CLI::App& cli);
+Command add_campaign_command(CLI::App& cli);
 
 }  // namespace granular::app

@@ -138,7 +138,7 @@ Command add_dsmc_command(CLI::App& cli) {
           e, r.a2.value, r.a2.error, th.a2, r.a3.value, r.a3.error, th.a3);
     }
     io::write_file_atomically(dir + "/sweep.csv", table);
-    make_figure(
+    validate::make_figure(
         dir, "sonine_vs_e",
         "set datafile separator ','\nset xlabel 'restitution e'\nset ylabel 'Sonine coefficient'\n"
         "set key top left\n"

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   commands["dsmc"] = app::add_dsmc_command(cli);
   commands["sde"] = app::add_sde_command(cli);
   commands["bench"] = app::add_bench_command(cli);
+  commands["validate"] = app::add_validate_command(cli);
+  commands["campaign"] = app::add_campaign_command(cli);
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -30,3 +30,9 @@ set(GRANULAR_TEST_LIBS granular_md)
 set(GRANULAR_TEST_LIBS granular_kinetic)
 granular_test(test_dsmc integration integration/test_dsmc.cpp)
 set(GRANULAR_TEST_LIBS granular_md)
+
+# The scientific regression: the quick campaign (frozen seeds, golden early rows, statistical
+# laws), from a clean directory every time. `ctest -L regression`.
+add_test(NAME regression.quick_campaign
+  COMMAND bash -c "rm -rf quick_campaign && $<TARGET_FILE:granular> campaign ${PROJECT_SOURCE_DIR}/data/campaigns/quick.toml -o quick_campaign --jobs 2")
+set_tests_properties(regression.quick_campaign PROPERTIES LABELS regression TIMEOUT 900)

@@ -5,10 +5,10 @@
 
 #include <string>
 
-namespace granular::app {
+namespace granular::validate {
 
 // `body` holds the gnuplot commands after the terminal and output lines (set xlabel ..., plot ...),
 // with data paths relative to `dir`. Returns true if both images were made.
 bool make_figure(const std::string& dir, const std::string& name, const std::string& body);
 
-}  // namespace granular::app
+}  // namespace granular::validate

@@ -6,7 +6,7 @@
 
 #include "atomic_file.hpp"
 
-namespace granular::app {
+namespace granular::validate {
 
 bool make_figure(const std::string& dir, const std::string& name, const std::string& body) {
   const std::string script = fmt::format(
@@ -28,4 +28,4 @@ bool make_figure(const std::string& dir, const std::string& name, const std::str
   return ok;
 }
 
-}  // namespace granular::app
+}  // namespace granular::validate

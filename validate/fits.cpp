@@ -1,0 +1,168 @@
+#include "fits.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_fit.h>
+#include <gsl/gsl_multifit_nlinear.h>
+
+namespace granular::validate {
+namespace {
+
+struct WorkspaceFree {
+  void operator()(gsl_multifit_nlinear_workspace* w) const { gsl_multifit_nlinear_free(w); }
+};
+struct MatrixFree {
+  void operator()(gsl_matrix* m) const { gsl_matrix_free(m); }
+};
+
+struct HaffData {
+  const std::vector<double>* t;
+  const std::vector<double>* T;
+};
+
+// Residual ln T_i + alpha ln(1 + t_i/t0), parameters (alpha, ln t0).
+int haff_residual(const gsl_vector* p, void* data, gsl_vector* f) {
+  const auto* d = static_cast<const HaffData*>(data);
+  const double alpha = gsl_vector_get(p, 0), t0 = std::exp(gsl_vector_get(p, 1));
+  for (std::size_t i = 0; i < d->t->size(); ++i)
+    gsl_vector_set(f, i, std::log((*d->T)[i]) + alpha * std::log1p((*d->t)[i] / t0));
+  return GSL_SUCCESS;
+}
+
+}  // namespace
+
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y,
+                 const std::vector<double>& sigma) {
+  const std::size_t n = x.size();
+  if (n < 2 || y.size() != n) throw std::invalid_argument("line fit needs at least 2 points");
+  double c0, c1, cov00, cov01, cov11, chisq;
+  if (sigma.empty()) {
+    gsl_fit_linear(x.data(), 1, y.data(), 1, n, &c0, &c1, &cov00, &cov01, &cov11, &chisq);
+  } else {
+    std::vector<double> w(n);
+    for (std::size_t i = 0; i < n; ++i) w[i] = 1.0 / (sigma[i] * sigma[i]);
+    gsl_fit_wlinear(x.data(), 1, w.data(), 1, y.data(), 1, n, &c0, &c1, &cov00, &cov01, &cov11,
+                    &chisq);
+    const double per_dof = n > 2 ? chisq / (n - 2) : 0.0;
+    if (per_dof > 1) cov00 *= per_dof, cov11 *= per_dof;
+  }
+  return {c0,
+          c1,
+          std::sqrt(cov11),
+          std::sqrt(cov00),
+          n > 2 ? chisq / (n - 2) : 0.0,
+          static_cast<int>(n)};
+}
+
+HaffFit fit_haff(const std::vector<double>& t, const std::vector<double>& T_ratio) {
+  const std::size_t n = t.size();
+  if (n < 4) throw std::invalid_argument("Haff fit needs at least 4 points");
+  HaffData data{&t, &T_ratio};
+  gsl_multifit_nlinear_parameters params = gsl_multifit_nlinear_default_parameters();
+  std::unique_ptr<gsl_multifit_nlinear_workspace, WorkspaceFree> w(
+      gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, n, 2));
+  gsl_multifit_nlinear_fdf fdf{};
+  fdf.f = haff_residual;
+  fdf.n = n;
+  fdf.p = 2;
+  fdf.params = &data;
+  // Start from alpha = 2 and the t0 that matches the midpoint.
+  const std::size_t mid = n / 2;
+  const double guess_t0 = t[mid] / std::max(1e-6, std::pow(T_ratio[mid], -0.5) - 1.0);
+  double start[2] = {2.0, std::log(std::max(guess_t0, 1e-6))};
+  gsl_vector_view x0 = gsl_vector_view_array(start, 2);
+  gsl_multifit_nlinear_init(&x0.vector, &fdf, w.get());
+  int info = 0;
+  gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 1e-12, nullptr, nullptr, &info, w.get());
+  std::unique_ptr<gsl_matrix, MatrixFree> covar(gsl_matrix_alloc(2, 2));
+  gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w.get()), 0.0, covar.get());
+  double chi = 0;
+  gsl_blas_ddot(gsl_multifit_nlinear_residual(w.get()), gsl_multifit_nlinear_residual(w.get()),
+                &chi);
+  const double s2 = chi / static_cast<double>(n - 2);
+  const gsl_vector* p = gsl_multifit_nlinear_position(w.get());
+  return {gsl_vector_get(p, 0), std::sqrt(gsl_matrix_get(covar.get(), 0, 0) * s2),
+          std::exp(gsl_vector_get(p, 1))};
+}
+
+WindowMean window_mean(const std::vector<double>& t, const std::vector<double>& y, double from,
+                       double to, int blocks) {
+  std::vector<double> v;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= from && t[i] <= to) v.push_back(y[i]);
+  WindowMean out;
+  out.samples = static_cast<int>(v.size());
+  if (v.empty()) return out;
+  double sum = 0;
+  for (double x : v) sum += x;
+  out.mean = sum / v.size();
+  const std::size_t per = v.size() / static_cast<std::size_t>(blocks);
+  if (per < 1) return out;
+  std::vector<double> means;
+  for (int b = 0; b < blocks; ++b) {
+    double s = 0;
+    for (std::size_t i = b * per; i < (b + 1) * per; ++i) s += v[i];
+    means.push_back(s / per);
+  }
+  double m = 0, var = 0;
+  for (double x : means) m += x / blocks;
+  for (double x : means) var += (x - m) * (x - m);
+  out.error = std::sqrt(var / (blocks - 1) / blocks);
+  return out;
+}
+
+double crossover_time(const std::vector<double>& t, const std::vector<double>& T, double level) {
+  std::vector<double> lt, lT;
+  double t_min = 0;
+  for (double x : t)
+    if (x > 0) {
+      t_min = x;
+      break;
+    }
+  if (t_min <= 0) return -1;
+  const double per_decade = 60;
+  // Log-spaced bins; average the rows in each.
+  for (double lo = std::log10(t_min); lo < std::log10(t.back()); lo += 1.0 / per_decade) {
+    const double a = std::pow(10.0, lo), b = std::pow(10.0, lo + 1.0 / per_decade);
+    double sum_t = 0, sum_T = 0;
+    int count = 0;
+    for (std::size_t i = 0; i < t.size(); ++i)
+      if (t[i] >= a && t[i] < b && T[i] > 0)
+        sum_t += std::log(t[i]), sum_T += std::log(T[i]), ++count;
+    if (count > 0) lt.push_back(sum_t / count), lT.push_back(sum_T / count);
+  }
+  const int half = 4;  // 9-point moving average
+  if (lt.size() < 2 * half + 3) return -1;
+  std::vector<double> smooth(lT.size());
+  for (std::size_t i = 0; i < lT.size(); ++i) {
+    double s = 0;
+    int c = 0;
+    for (int k = -half; k <= half; ++k) {
+      const long j = static_cast<long>(i) + k;
+      if (j >= 0 && j < static_cast<long>(lT.size())) s += lT[j], ++c;
+    }
+    smooth[i] = s / c;
+  }
+  double peak = 0;
+  for (std::size_t i = 1; i + 1 < smooth.size(); ++i) {
+    const double beta = std::abs(-(smooth[i + 1] - smooth[i - 1]) / (lt[i + 1] - lt[i - 1]));
+    peak = std::max(peak, beta);
+    if (peak > level && beta < level) return std::exp(lt[i]);
+  }
+  return -1;
+}
+
+std::vector<double> average_curves(const std::vector<const std::vector<double>*>& curves) {
+  std::size_t n = curves.front()->size();
+  for (const auto* c : curves) n = std::min(n, c->size());
+  std::vector<double> mean(n, 0.0);
+  for (const auto* c : curves)
+    for (std::size_t i = 0; i < n; ++i) mean[i] += (*c)[i] / curves.size();
+  return mean;
+}
+
+}  // namespace granular::validate

@@ -1,0 +1,47 @@
+// Least-squares fits with confidence intervals (GSL), and the curve operations the laws need.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+namespace granular::validate {
+
+struct LineFit {
+  double intercept = 0, slope = 0;
+  double slope_error = 0, intercept_error = 0;  // one standard deviation
+  double chi2_per_dof = 0;
+  int points = 0;
+};
+
+// y = a + b x; with `sigma` (one per point) a weighted fit whose covariance is scaled by
+// chi2/dof when that exceeds 1 (so that scatter beyond the error bars widens the interval).
+LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y,
+                 const std::vector<double>& sigma = {});
+
+// Haff's form T(t)/T(0) = (1 + t/t0)^(-alpha), fitted by GSL's trust-region nonlinear least
+// squares in log space. Returns {alpha, alpha_error, t0}.
+struct HaffFit {
+  double alpha = 0, alpha_error = 0, t0 = 0;
+};
+HaffFit fit_haff(const std::vector<double>& t, const std::vector<double>& T_ratio);
+
+// Mean over the rows with t in [from, to] and the standard error from `blocks` block averages.
+struct WindowMean {
+  double mean = 0, error = 0;
+  int samples = 0;
+};
+WindowMean window_mean(const std::vector<double>& t, const std::vector<double>& y, double from,
+                       double to, int blocks = 10);
+
+// t_s: the time at which beta = -d ln T / d ln t, taken after its peak, falls to `level`.
+// Smoothing (documented in the README): T(t) is resampled on 60 log-spaced times per decade by
+// averaging the rows in each bin, ln T is smoothed by a centred 9-point moving average, and beta
+// is the centred difference of the smoothed ln T against ln t. Returns a negative value if beta
+// never falls to `level` after exceeding it.
+double crossover_time(const std::vector<double>& t, const std::vector<double>& T,
+                      double level = 0.01);
+
+// Average of several curves y_k(t) sampled at the same t (seeds of one ensemble).
+std::vector<double> average_curves(const std::vector<const std::vector<double>*>& curves);
+
+}  // namespace granular::validate

@@ -1,0 +1,372 @@
+#include "laws.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include <fmt/format.h>
+#include <gsl/gsl_cdf.h>
+
+#include "cooling_fit.hpp"
+#include "cooling_model.hpp"
+#include "dsmc.hpp"
+#include "enskog.hpp"
+#include "estimate.hpp"
+#include "fits.hpp"
+
+namespace granular::validate {
+
+const char* to_string(Verdict v) {
+  switch (v) {
+    case Verdict::kPass:
+      return "pass";
+    case Verdict::kFail:
+      return "fail";
+    case Verdict::kInconclusive:
+      return "inconclusive";
+    case Verdict::kInfo:
+      return "info";
+  }
+  return "?";
+}
+
+namespace {
+
+// Systematic allowances, each for a stated reason (README, "Validation").
+constexpr double kHaffAllowance = 0.15;     // k depends weakly on T: the T^{3/2} law is approximate
+constexpr double kOdeAllowance = 0.10;      // k fitted over the cooling decade, used at T_s
+constexpr double kScalingAllowance = 0.10;  // exponents from a few xi at finite N
+constexpr double kCrossoverAllowance = 0.15;  // t_s from a smoothed, noisy derivative
+constexpr double kDsmcAllowance = 0.01;       // the paper's "comparable": friction is not IHS
+constexpr double kBalanceTolerance = 2e-3;    // 10x the measured residual at dt = 5e-4 (tests)
+constexpr double kStationarityAllowance = 0.02;
+
+LawResult judge(std::string law, std::string group, double measured, double error, double expected,
+                double allowance, std::string note = "") {
+  LawResult r{std::move(law),        std::move(group), measured,
+              measured - error,      measured + error, expected,
+              3 * error + allowance, Verdict::kPass,   std::move(note)};
+  r.verdict = std::abs(measured - expected) <= r.tolerance ? Verdict::kPass : Verdict::kFail;
+  return r;
+}
+
+// Mean and standard error over seeds of a per-run value (block error for a single run).
+kinetic::Estimate over_seeds(const std::vector<double>& values, double single_run_error) {
+  if (values.size() >= 2) return kinetic::mean_and_error(values);
+  return {values.front(), single_run_error};
+}
+
+const std::vector<double>& col(const io::Columns& c, const char* name) {
+  return c.at(name);
+}
+
+double end_time(const Ensemble& e) {
+  return e.runs.front()->scene.run.time;
+}
+
+}  // namespace
+
+std::string state_key(const Ensemble& e) {
+  return fmt::format("{} {} {}", e.phi(), e.mu(), e.runs.front()->scene.system.particles);
+}
+
+std::map<std::string, CoolingReference> cooling_references(const std::vector<Ensemble>& ensembles) {
+  std::map<std::string, CoolingReference> refs;
+  for (const Ensemble& e : ensembles) {
+    if (e.heated() || e.mu() == 0) continue;
+    std::vector<double> ks, taus;
+    double k_fit_error = 0;
+    for (const RunData* r : e.runs) {
+      const auto& t = col(r->thermo, "t");
+      const auto& T = col(r->thermo, "T");
+      const kinetic::CoolingFit kf = kinetic::fit_cooling_constant(t, T);
+      ks.push_back(kf.k), k_fit_error = kf.k_error;
+      for (std::size_t i = 0; i < T.size(); ++i)
+        if (T[i] <= 0.1 * T[0]) {
+          taus.push_back(t[i]);
+          break;
+        }
+    }
+    const auto k = over_seeds(ks, k_fit_error);
+    double tau = 0;
+    for (double x : taus) tau += x / taus.size();
+    refs[state_key(e)] = {k.value, k.error, tau};
+  }
+  return refs;
+}
+
+SteadyState steady_state(const Ensemble& e) {
+  SteadyState s;
+  const double from = 0.5 * end_time(e), to = end_time(e);
+  std::vector<double> T, D, a2, a3, a4, ts;
+  double T_block = 0, D_fit = 0, a2_block = 0, a3_block = 0, a4_block = 0;
+  for (const RunData* r : e.runs) {
+    const WindowMean m = window_mean(col(r->thermo, "t"), col(r->thermo, "T"), from, to);
+    T.push_back(m.mean), T_block = m.error;
+    ts.push_back(crossover_time(col(r->thermo, "t"), col(r->thermo, "T")));
+    if (!r->msd.empty()) {
+      std::vector<double> x, y;
+      for (std::size_t i = 0; i < col(r->msd, "t").size(); ++i)
+        if (col(r->msd, "t")[i] >= from)
+          x.push_back(col(r->msd, "t")[i]), y.push_back(col(r->msd, "msd")[i]);
+      if (x.size() >= 3) {
+        const LineFit f = fit_line(x, y);
+        D.push_back(f.slope / 6.0), D_fit = f.slope_error / 6.0;
+      }
+    }
+    if (!r->sonine.empty()) {
+      const auto& t = col(r->sonine, "t");
+      const WindowMean w2 = window_mean(t, col(r->sonine, "a2"), from, to, 5);
+      const WindowMean w3 = window_mean(t, col(r->sonine, "a3"), from, to, 5);
+      const WindowMean w4 = window_mean(t, col(r->sonine, "a4"), from, to, 5);
+      a2.push_back(w2.mean), a3.push_back(w3.mean), a4.push_back(w4.mean);
+      a2_block = w2.error, a3_block = w3.error, a4_block = w4.error;
+    }
+  }
+  const auto eT = over_seeds(T, T_block);
+  s.T = eT.value, s.T_error = eT.error;
+  if (!D.empty()) {
+    const auto eD = over_seeds(D, D_fit);
+    s.D = eD.value, s.D_error = eD.error, s.has_msd = true;
+  }
+  if (!a2.empty()) {
+    const auto e2 = over_seeds(a2, a2_block), e3 = over_seeds(a3, a3_block),
+               e4 = over_seeds(a4, a4_block);
+    s.a2 = e2.value, s.a2_error = e2.error, s.a3 = e3.value, s.a3_error = e3.error, s.a4 = e4.value,
+    s.a4_error = e4.error, s.has_sonine = true;
+  }
+  std::vector<const std::vector<double>*> curves;
+  for (const RunData* r : e.runs) curves.push_back(&col(r->thermo, "T"));
+  s.t_s = crossover_time(col(e.runs.front()->thermo, "t"), average_curves(curves));
+  return s;
+}
+
+std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
+                                  const LawOptions& options) {
+  std::vector<LawResult> out;
+  // --- energy balance of every run
+  for (const Ensemble& e : ensembles)
+    for (const RunData* r : e.runs) {
+      const auto& E = col(r->thermo, "E_total");
+      const double dE = E.back() - E.front();
+      const double work = col(r->thermo, "W_heating").back() - col(r->thermo, "W_friction").back();
+      const double scale = std::max(
+          {col(r->thermo, "W_friction").back(), col(r->thermo, "W_heating").back(), E.front()});
+      LawResult l{"energy_balance",
+                  r->path,
+                  (dE - work) / scale,
+                  (dE - work) / scale,
+                  (dE - work) / scale,
+                  0.0,
+                  kBalanceTolerance,
+                  Verdict::kPass,
+                  "(E(t)-E(0) - (W_heating - W_friction)) / max(W_friction, W_heating, E(0))"};
+      l.verdict = std::abs(l.measured) <= kBalanceTolerance ? Verdict::kPass : Verdict::kFail;
+      out.push_back(l);
+    }
+
+  // --- free cooling: Haff exponent and the cooling constant
+  const auto references = cooling_references(ensembles);
+  std::map<std::string, double> k_by_state;
+  for (const auto& [key, ref] : references) k_by_state[key] = ref.k;
+  for (const Ensemble& e : ensembles) {
+    if (e.heated() || e.mu() == 0) continue;
+    std::vector<double> alphas;
+    double alpha_fit_error = 0;
+    for (const RunData* r : e.runs) {
+      std::vector<double> t, ratio;
+      const auto& tt = col(r->thermo, "t");
+      const auto& T = col(r->thermo, "T");
+      for (std::size_t i = 1; i < tt.size(); ++i) t.push_back(tt[i]), ratio.push_back(T[i] / T[0]);
+      const HaffFit h = fit_haff(t, ratio);
+      alphas.push_back(h.alpha), alpha_fit_error = h.alpha_error;
+    }
+    const auto alpha = over_seeds(alphas, alpha_fit_error);
+    out.push_back(judge("haff_cooling_exponent", e.label, alpha.value, alpha.error, 2.0,
+                        kHaffAllowance,
+                        "fit of T/T0 = (1 + t/t0)^-alpha over the whole free-cooling run"));
+    const kinetic::Estimate k{references.at(state_key(e)).k, references.at(state_key(e)).k_error};
+    const double n = e.runs.front()->scene.number_density();
+    const double heuristic = kinetic::heuristic_cooling_constant(
+        e.mu(), n, e.runs.front()->scene.potential.R1, kinetic::chi_carnahan_starling(e.phi()));
+    out.push_back({"cooling_constant_vs_heuristic", e.label, k.value / heuristic,
+                   (k.value - k.error) / heuristic, (k.value + k.error) / heuristic, 1.0, 0.0,
+                   Verdict::kInfo,
+                   fmt::format("k_MD = {:.4g} +- {:.2g} (T^-1/2 linear in t); paper heuristic "
+                               "(mu/3) omega/sqrt(T0) = "
+                               "{:.4g} with sigma = R1, chi_CS",
+                               k.value, k.error, heuristic)});
+  }
+
+  // --- heated ensembles
+  struct Heated {
+    const Ensemble* e;
+    SteadyState s;
+  };
+  std::vector<Heated> heated;
+  for (const Ensemble& e : ensembles)
+    if (e.heated() && e.xi() > 0) heated.push_back({&e, steady_state(e)});
+
+  for (const Heated& h : heated) {
+    const Ensemble& e = *h.e;
+    // Stationarity: third against fourth quarter of the run.
+    std::vector<double> q3, q4;
+    for (const RunData* r : e.runs) {
+      q3.push_back(window_mean(col(r->thermo, "t"), col(r->thermo, "T"), 0.5 * end_time(e),
+                               0.75 * end_time(e))
+                       .mean);
+      q4.push_back(
+          window_mean(col(r->thermo, "t"), col(r->thermo, "T"), 0.75 * end_time(e), end_time(e))
+              .mean);
+    }
+    const auto a = over_seeds(q3, h.s.T_error * std::sqrt(2.0)),
+               b = over_seeds(q4, h.s.T_error * std::sqrt(2.0));
+    out.push_back(judge("stationarity", e.label, b.value / a.value - 1,
+                        std::hypot(a.error, b.error) / a.value, 0.0, kStationarityAllowance,
+                        "T in the last quarter against the third quarter"));
+    // The reduced ODE with k from free cooling at the same phi, mu, N.
+    if (auto it = k_by_state.find(state_key(e)); it != k_by_state.end()) {
+      const kinetic::CoolingModel model{e.xi() * e.xi(), it->second};
+      const double T0 = col(e.runs.front()->thermo, "T").front();
+      const double predicted = kinetic::ClosedForm(model, T0).temperature(end_time(e));
+      out.push_back(judge(
+          "steady_temperature_vs_ode", e.label, h.s.T / predicted, h.s.T_error / predicted, 1.0,
+          kOdeAllowance,
+          fmt::format(
+              "T_s(MD) / T(t_end) of dT/dt = xi^2 - k T^1.5 with k = {:.4g} from free cooling",
+              it->second)));
+    }
+    // Sonine hierarchy.
+    if (h.s.has_sonine) {
+      const double m2 = std::abs(h.s.a2), m3 = std::abs(h.s.a3), m4 = std::abs(h.s.a4);
+      const double e23 = std::hypot(h.s.a2_error, h.s.a3_error),
+                   e34 = std::hypot(h.s.a3_error, h.s.a4_error);
+      LawResult l{
+          "sonine_hierarchy",
+          e.label,
+          m2,
+          m2 - h.s.a2_error,
+          m2 + h.s.a2_error,
+          0,
+          0,
+          Verdict::kPass,
+          fmt::format("|a2| = {:.4g}, |a3| = {:.4g}, |a4| = {:.4g} (errors {:.2g}, {:.2g}, {:.2g})",
+                      m2, m3, m4, h.s.a2_error, h.s.a3_error, h.s.a4_error)};
+      if (m2 - m3 < -3 * e23 || m3 - m4 < -3 * e34)
+        l.verdict = Verdict::kFail;
+      else if (m2 - m3 < 2 * e23 || m3 - m4 < 2 * e34)
+        l.verdict = Verdict::kInconclusive;
+      out.push_back(l);
+    }
+  }
+
+  // --- scaling with xi at fixed (phi, mu, N)
+  std::map<std::string, std::vector<const Heated*>> series;
+  for (const Heated& h : heated) series[state_key(*h.e)].push_back(&h);
+  for (auto& [key, list] : series) {
+    if (list.size() < 2) continue;
+    std::sort(list.begin(), list.end(), [](auto* a, auto* b) { return a->e->xi() < b->e->xi(); });
+    const std::string group =
+        fmt::format("phi={:g} mu={:g}, xi from {:g} to {:g}", list.front()->e->phi(),
+                    list.front()->e->mu(), list.front()->e->xi(), list.back()->e->xi());
+    std::vector<double> lx, lT, sT, lts, lD, sD, lxt, lxd, a2s, a2e;
+    for (const Heated* h : list) {
+      lx.push_back(std::log(h->e->xi())), lT.push_back(std::log(h->s.T)),
+          sT.push_back(h->s.T_error / h->s.T + 1e-6);
+      if (h->s.t_s > 0) lxt.push_back(std::log(h->e->xi())), lts.push_back(std::log(h->s.t_s));
+      if (h->s.has_msd && h->s.D > 0)
+        lxd.push_back(std::log(h->e->xi())), lD.push_back(std::log(h->s.D)),
+            sD.push_back(h->s.D_error / h->s.D + 1e-6);
+      if (h->s.has_sonine) a2s.push_back(h->s.a2), a2e.push_back(h->s.a2_error);
+    }
+    const LineFit fT = fit_line(lx, lT, sT);
+    out.push_back(judge("steady_temperature_scaling", group, fT.slope, fT.slope_error, 4.0 / 3.0,
+                        kScalingAllowance, "slope of ln T_s against ln xi"));
+    // t_s against the reduced model's own t_s at the same xi, T0 and fitted k: the asymptotic
+    // slope -2/3 (linear relaxation 1/(1.5 k sqrt(T_s))) only holds for T0 >> T_s, and these runs
+    // start at T0 = 1, so the reduced model is the sharp reference.
+    if (auto it = k_by_state.find(key); it != k_by_state.end())
+      for (const Heated* h : list) {
+        if (h->s.t_s <= 0) continue;
+        const double T0 = col(h->e->runs.front()->thermo, "T").front();
+        const auto ode = kinetic::observables({h->e->xi() * h->e->xi(), it->second}, T0);
+        if (!ode.crossover) continue;
+        out.push_back(judge(
+            "crossover_time_vs_ode", h->e->label, h->s.t_s / *ode.crossover, 0.0, 1.0,
+            kCrossoverAllowance + 0.15,
+            fmt::format("t_s(MD) = {:.4g} (smoothed beta = 0.01) / t_s(ODE, k = {:.4g}) = {:.4g}",
+                        h->s.t_s, it->second, *ode.crossover)));
+      }
+    if (lts.size() >= 2) {
+      const LineFit ft = fit_line(lxt, lts);
+      out.push_back({"crossover_time_scaling", group, ft.slope, ft.slope - ft.slope_error,
+                     ft.slope + ft.slope_error, -2.0 / 3.0, 0.0, Verdict::kInfo,
+                     "slope of ln t_s against ln xi; -2/3 is the asymptote for T0 >> T_s (see "
+                     "crossover_time_vs_ode)"});
+    }
+    if (lD.size() >= 2) {
+      const LineFit fD = fit_line(lxd, lD, sD);
+      out.push_back(judge("diffusion_scaling", group, fD.slope, fD.slope_error, 2.0 / 3.0,
+                          kScalingAllowance,
+                          "slope of ln D against ln xi; D = (1/6) d<r^2>/dt over the second half"));
+    }
+    if (a2s.size() >= 2 && list.front()->e->phi() <= 0.15) {
+      double wsum = 0, mean = 0, chi2 = 0;
+      for (std::size_t i = 0; i < a2s.size(); ++i)
+        wsum += 1 / (a2e[i] * a2e[i]), mean += a2s[i] / (a2e[i] * a2e[i]);
+      mean /= wsum;
+      for (std::size_t i = 0; i < a2s.size(); ++i) chi2 += std::pow((a2s[i] - mean) / a2e[i], 2);
+      const double p = gsl_cdf_chisq_Q(chi2, static_cast<double>(a2s.size() - 1));
+      out.push_back(
+          {"a2_independent_of_xi", group, p, p, p, 1.0, 1e-3,
+           p > 1e-3 ? Verdict::kPass : Verdict::kFail,
+           fmt::format("chi-square p-value of a constant a2 = {:.4g} across xi (pass if p > 1e-3)",
+                       mean)});
+    }
+  }
+
+  // --- T_s lower at higher phi for the same xi and mu
+  for (const Heated& lo : heated)
+    for (const Heated& hi : heated)
+      if (lo.e->xi() == hi.e->xi() && lo.e->mu() == hi.e->mu() && lo.e->phi() < hi.e->phi()) {
+        const double ratio = hi.s.T / lo.s.T;
+        const double err = ratio * std::hypot(hi.s.T_error / hi.s.T, lo.s.T_error / lo.s.T);
+        LawResult l{"steady_temperature_lower_at_higher_phi",
+                    fmt::format("xi={:g}: phi {:g} vs {:g}", lo.e->xi(), hi.e->phi(), lo.e->phi()),
+                    ratio,
+                    ratio - err,
+                    ratio + err,
+                    1.0,
+                    3 * err,
+                    ratio < 1 - 3 * err ? Verdict::kPass : Verdict::kFail,
+                    "T_s(higher phi) / T_s(lower phi) must be below 1 by 3 sigma"};
+        out.push_back(l);
+      }
+
+  // --- low-density MD against DSMC of inelastic hard spheres at e = sqrt(1 - mu)
+  if (options.run_dsmc)
+    for (const Heated& h : heated) {
+      if (h.e->phi() > 0.15 || !h.s.has_sonine || h.e->mu() <= 0 || h.e->mu() >= 1) continue;
+      kinetic::DsmcParams p;
+      p.particles = options.dsmc_particles;
+      p.restitution = std::sqrt(1 - h.e->mu());
+      p.xi = h.e->xi();
+      p.density = h.e->runs.front()->scene.number_density();
+      p.time = options.dsmc_time;
+      p.seed = 7;
+      const auto d = kinetic::run_dsmc(p, {p.restitution});
+      out.push_back(judge(
+          "md_a2_vs_dsmc_ihs", h.e->label, h.s.a2 - d.a2.value,
+          std::hypot(h.s.a2_error, d.a2.error), 0.0, kDsmcAllowance,
+          fmt::format(
+              "a2(MD) = {:.4g} +- {:.2g}; a2(DSMC, e = sqrt(1-mu) = {:.4f}) = {:.4g} +- {:.2g}",
+              h.s.a2, h.s.a2_error, p.restitution, d.a2.value, d.a2.error)));
+      out.push_back(judge("md_a3_vs_dsmc_ihs", h.e->label, h.s.a3 - d.a3.value,
+                          std::hypot(h.s.a3_error, d.a3.error), 0.0, kDsmcAllowance,
+                          fmt::format("a3(MD) = {:.4g} +- {:.2g}; a3(DSMC) = {:.4g} +- {:.2g}",
+                                      h.s.a3, h.s.a3_error, d.a3.value, d.a3.error)));
+    }
+  return out;
+}
+
+}  // namespace granular::validate
