@@ -36,3 +36,7 @@ set(GRANULAR_TEST_LIBS granular_md)
 add_test(NAME regression.quick_campaign
   COMMAND bash -c "rm -rf quick_campaign && $<TARGET_FILE:granular> campaign ${PROJECT_SOURCE_DIR}/data/campaigns/quick.toml -o quick_campaign --jobs 2")
 set_tests_properties(regression.quick_campaign PROPERTIES LABELS regression TIMEOUT 900)
+
+# The scene parser under libFuzzer for a fixed 20 s (longer: tests/fuzz/run_fuzzer.sh 3600).
+add_test(NAME fuzz.scene_parser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh 20 ${CMAKE_BINARY_DIR}/fuzz)
+set_tests_properties(fuzz.scene_parser PROPERTIES LABELS integration TIMEOUT 300)

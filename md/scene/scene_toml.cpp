@@ -1,5 +1,6 @@
 // Scene file <-> Scene struct. Reading validates every field and every cross-field constraint,
 // so that the engines can trust what they are given.
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -132,6 +133,45 @@ void read_optional_section(TableReader& top, const char* name, const std::string
   }
 }
 
+// Input that toml++ 3.3 mishandles is rejected before the parser sees it (found by tests/fuzz):
+// - Non-ASCII text. toml++ tests characters for non-ASCII whitespace in many places, error
+//   recovery included, and that test reaches __builtin_unreachable() (undefined behaviour) for
+//   code points such as U+00E9. Scene files are therefore ASCII, comments and strings included.
+// - A table header whose key starts with neither a bare-key character nor a quote ("[?x]"),
+//   which reaches an internal assertion of the parser.
+void reject_input_the_parser_mishandles(std::string_view text, const std::string& origin) {
+  int line = 1, column = 0;
+  bool line_start = true;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    ++column;
+    if (static_cast<unsigned char>(c) >= 0x80)
+      throw SceneError(
+          fmt::format("{}:{}:{}: a non-ASCII character; scene files must be ASCII, comments and "
+                      "strings included (Debian 12's TOML library mishandles non-ASCII text)",
+                      origin, line, column));
+    if (line_start && c == '[') {
+      std::size_t j = i + 1;
+      if (j < text.size() && text[j] == '[') ++j;
+      while (j < text.size() && (text[j] == ' ' || text[j] == '\t')) ++j;
+      if (j < text.size()) {
+        const char k = text[j];
+        if (!(std::isalnum(static_cast<unsigned char>(k)) || k == '_' || k == '-' || k == '"' ||
+              k == '\''))
+          throw SceneError(fmt::format(
+              "{}:{}:{}: a table header must start with a key (letters, digits, _ or -, or "
+              "a quoted key)",
+              origin, line, column));
+      }
+    }
+    if (c == '\n') {
+      ++line, column = 0, line_start = true;
+    } else if (c != ' ' && c != '\t' && c != '\r') {
+      line_start = false;
+    }
+  }
+}
+
 }  // namespace
 
 double Scene::box_length() const {
@@ -141,6 +181,7 @@ double Scene::box_length() const {
 
 Scene parse_scene(std::string_view text, std::string_view origin_view) {
   const std::string origin(origin_view);
+  reject_input_the_parser_mishandles(text, origin);
   toml::table root;
   try {
     root = toml::parse(text, origin_view);

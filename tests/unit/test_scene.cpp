@@ -171,6 +171,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"dsmc burn-in",
                  with("[dsmc]\ntime = 10.0\nburn_in = 20.0\n"),
                  {"burn_in = 20", "< [dsmc] time"}},
+        BadScene{"non-ASCII text (toml++ 3.3 UB, found by the fuzzer)",
+                 "version = 1 \xc3\xa9\n",
+                 {"bad.toml:1:13", "non-ASCII"}},
+        BadScene{"table header with a bad first character (toml++ 3.3 assert)",
+                 "version = 1\n[?nit]\n",
+                 {"bad.toml:2:1", "table header"}},
         BadScene{"boolean as number",
                  with("[dsmc]\nfixed_energy = 1\n"),
                  {"fixed_energy = 1", "true or false"}}),
@@ -180,6 +186,18 @@ INSTANTIATE_TEST_SUITE_P(
         if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
       return name;
     });
+
+TEST(Scene, NonAsciiIsRejectedEvenInComments) {
+  // toml++ 3.3 reaches undefined behaviour on some non-ASCII input (found by the fuzzer), so scene
+  // files are ASCII throughout; the message says why.
+  try {
+    parse_scene(std::string("# caf\xc3\xa9\n") + kMinimal, "utf8.toml");
+    FAIL();
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("utf8.toml:1:6: a non-ASCII character"), std::string::npos)
+        << e.what();
+  }
+}
 
 TEST(Scene, UnreadableFileIsAClearError) {
   try {
