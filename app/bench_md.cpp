@@ -184,6 +184,47 @@ int bench_accuracy(int particles, const std::string& dir) {
   return 0;
 }
 
+// The divergent core: the smallest head-on relative speed w_max at which one velocity-Verlet
+// step carries a pair inside R1 (head-on is the worst case), for each dt. In a Maxwellian gas the
+// normal relative speed at collision has P(g_n > w) = exp(-w^2 / (4T)) (flux-weighted, reduced
+// mass m/2), so a run of C collisions stays clear of the core with 99% probability up to
+// T_safe = w_max^2 / (4 ln(100 C)).
+bool head_on_enters_core(double w, double dt) {
+  md::Particles p(2);
+  p.x = {5.0, 6.1}, p.y = {5.0, 5.0}, p.z = {5.0, 5.0};
+  p.vx = {0.5 * w, -0.5 * w};
+  md::Physics physics;
+  physics.dt = dt;
+  try {
+    md::Engine engine(std::move(p), md::Box(12.0), physics);
+    engine.run_steps(std::llround(1.0 / (w * dt)) + 100);
+  } catch (const md::NumericalError&) {
+    return true;
+  }
+  return false;
+}
+
+int bench_core(const std::string& dir) {
+  BenchTable table({"dt", "w_max_head_on", "T_safe_1e6_collisions", "T_safe_1e9_collisions"});
+  for (double dt : {0.002, 0.001, 0.0005, 0.00025, 0.000125}) {
+    double lo = 1.0, hi = 1e4;  // bisect on w: lo never enters, hi does
+    while (!head_on_enters_core(hi, dt)) hi *= 2;
+    for (int it = 0; it < 40 && hi / lo > 1.001; ++it) {
+      const double mid = std::sqrt(lo * hi);
+      (head_on_enters_core(mid, dt) ? hi : lo) = mid;
+    }
+    table.add({fmt::format("{}", dt), fmt::format("{:.4g}", lo),
+               fmt::format("{:.3g}", lo * lo / (4 * std::log(1e8))),
+               fmt::format("{:.3g}", lo * lo / (4 * std::log(1e11)))});
+  }
+  table.print();
+  table.write_csv(dir + "/core_safety.csv");
+  fmt::print(
+      "(a run of C collisions avoids the core with 99% probability below T_safe = w_max^2 / (4 "
+      "ln(100 C)))\n");
+  return 0;
+}
+
 }  // namespace
 
 void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)> set) {
@@ -206,6 +247,15 @@ void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)
   auto n = std::make_shared<std::size_t>(350000);
   memory->add_option("--particles", *n, "particles");
   memory->callback([=] { set([=] { return bench_md_memory(*n); }); });
+  auto* core = bench.add_subcommand(
+      "core", "the divergent core: the temperature up to which each dt is safe");
+  core->add_option("-o,--output", *out, "output directory");
+  core->callback([=] {
+    set([=] {
+      prepare_bench_directory(*out);
+      return bench_core(*out);
+    });
+  });
   auto* accuracy = bench.add_subcommand(
       "accuracy", "MD error against wall time: dt and the neighbour-list skin");
   auto particles = std::make_shared<int>(4000);

@@ -40,3 +40,7 @@ set_tests_properties(regression.quick_campaign PROPERTIES LABELS regression TIME
 # The scene parser under libFuzzer for a fixed 20 s (longer: tests/fuzz/run_fuzzer.sh 3600).
 add_test(NAME fuzz.scene_parser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh 20 ${CMAKE_BINARY_DIR}/fuzz)
 set_tests_properties(fuzz.scene_parser PROPERTIES LABELS integration TIMEOUT 300)
+set(GRANULAR_TEST_LIBS granular_kinetic)
+granular_test(test_sonine_estimator unit unit/test_sonine_estimator.cpp)
+set(GRANULAR_TEST_LIBS granular_md)
+granular_test(test_dense_packings long long/test_dense_packings.cpp)

@@ -59,6 +59,17 @@ TEST(InitialState, RelaxationAtPhi045StaysOutsideTheCore) {
   EXPECT_GT(closest_pair(p, box), 1.0);
 }
 
+// Beyond the model's jamming point the lattice route still succeeds: at phi = 0.50 the fcc
+// nearest-neighbour distance is 1.14 > R2, at 0.60 it is 1.073 (inside the shell, V = 1.4), and
+// elastic relaxation at T = 1 stays outside the core. Above 0.74 the scene itself refuses.
+TEST(InitialState, DensePackingsAtPhi050And060Succeed) {
+  for (double phi : {0.50, 0.60}) {
+    md::Box box;
+    const md::Particles p = fixtures::relaxed_fluid(2048, phi, 1.0, 0.5, 3, box);
+    EXPECT_GT(closest_pair(p, box), 1.0) << "phi = " << phi;
+  }
+}
+
 // Equal speeds have a2 = 3/5 - 1 = -0.4; elastic collisions relax the distribution to
 // Maxwell-Boltzmann. After t = 20 (about 40 collisions per particle at phi = 0.1) one snapshot of
 // N = 4000 velocities must have a2, a3, a4 within 5 sigma of 0, with sigma = 0.730, 0.676,

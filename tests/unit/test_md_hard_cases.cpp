@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "engine.hpp"
+#include "md_fixtures.hpp"
 
 using namespace granular;
 
@@ -147,4 +148,27 @@ TEST(FrictionAtRest, ZeroRelativeVelocityGivesZeroFrictionForce) {
   EXPECT_EQ(p.ffy[0], 0.0);
   EXPECT_FALSE(std::isnan(p.fx[0]));
   EXPECT_GT(std::abs(p.fx[0]), 0.0);
+}
+
+// Extreme heating, xi from 1e-3 to 10. At dt = 0.0005 a run is clear of the core up to T ~ 20
+// (granular bench core: head-on w_max = 46.7, T_safe = w_max^2 / (4 ln(100 C))). xi = 10 heats at
+// dT/dt = 100 and passes that within a fraction of a time unit: the run must then stop with the
+// clear core error, never continue with NaN. xi = 1e-3 must simply run.
+TEST(ExtremeHeating, NoBlowUpFromXi1eMinus3ToXi10) {
+  for (double xi : {1e-3, 1.0, 10.0}) {
+    md::Box box(9.0);
+    md::Physics physics;
+    physics.mu = 0.1;
+    physics.xi = xi;
+    md::Engine engine(fixtures::random_gas(300, box, 1.05, 1.0, 5), box, physics);
+    try {
+      engine.run_steps(4000);  // t = 2
+      const double T = 2.0 * engine.kinetic_energy() / 3.0;
+      EXPECT_TRUE(std::isfinite(T)) << "xi = " << xi;
+      EXPECT_LT(T, 1000.0);
+    } catch (const md::NumericalError& e) {
+      EXPECT_EQ(xi, 10.0) << "only the extreme case may stop: " << e.what();
+      EXPECT_NE(std::string(e.what()).find("reduce [run] dt"), std::string::npos);
+    }
+  }
 }
