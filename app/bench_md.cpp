@@ -12,6 +12,7 @@
 
 #include "bench_support.hpp"
 #include "cli_helpers.hpp"
+#include "initial_state.hpp"
 #include "plot.hpp"
 
 namespace granular::app {
@@ -95,9 +96,12 @@ int bench_md(const std::vector<double>& sizes, int repeats, const std::string& d
   return 0;
 }
 
+// Only the production engine lives in this process: the lattice is built in place (no melt engine
+// beside it), then stepped, so the peak is what a run of n particles holds.
 int bench_md_memory(std::size_t n) {
-  md::Box box;
-  md::Particles start = melted_fluid(n, 0.40, 1, 20, box);
+  const md::Box box(std::cbrt(static_cast<double>(n) * M_PI / 6.0 / 0.40));
+  md::Particles start = md::fcc_lattice(n, box, 1);
+  md::assign_equal_speeds(start, 1.0, 1);
   md::Engine engine(std::move(start), box, model_physics(true));
   engine.run_steps(50);
   fmt::print("{:.0f}\n", peak_rss_bytes());

@@ -1,5 +1,6 @@
 #include "simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -89,6 +90,8 @@ void Simulation::write_checkpoint() const {
     std::vector<double> as_real(a->begin(), a->end());
     write_doubles(out, as_real);
   }
+  for (auto* a : p.friction_arrays())
+    write_doubles(out, std::vector<double>(a->begin(), a->end()));  // exact
   std::vector<double> tags(p.tag.begin(), p.tag.end());
   write_doubles(out, tags);
   write_doubles(out, saved.list_x);
@@ -127,6 +130,13 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   for (auto* a : p.image_arrays()) {
     read_doubles(in, buffer);
     a->assign(buffer.begin(), buffer.end());
+  }
+  for (auto* a : p.friction_arrays()) {
+    read_doubles(in, buffer);
+    if (buffer.size() != n)
+      throw io::IoError(fmt::format("'{}' is corrupt (friction forces)", path));
+    std::transform(buffer.begin(), buffer.end(), a->begin(),
+                   [](double v) { return static_cast<float>(v); });
   }
   read_doubles(in, buffer);
   p.tag.assign(buffer.begin(), buffer.end());

@@ -113,17 +113,23 @@ void Engine::advance() {
   Particles& p = particles_;
   const std::size_t n = p.size();
   const double dt = physics_.dt, half = 0.5 * dt;
-#pragma omp parallel for schedule(static)
+  const double trigger2 = list_.trigger_distance2();
+  bool moved_far = false;  // the neighbour-list test, fused into the drift
+#pragma omp parallel for schedule(static) reduction(|| : moved_far)
   for (std::size_t i = 0; i < n; ++i) {
     half_kick<kFriction>(p, i, half);
     p.x[i] += dt * p.vx[i];
     p.y[i] += dt * p.vy[i];
     p.z[i] += dt * p.vz[i];
-    p.ix[i] += box_.wrap(p.x[i]);
-    p.iy[i] += box_.wrap(p.y[i]);
-    p.iz[i] += box_.wrap(p.z[i]);
+    p.ix[i] += box_.wrap_step(p.x[i]);
+    p.iy[i] += box_.wrap_step(p.y[i]);
+    p.iz[i] += box_.wrap_step(p.z[i]);
+    const double dx = box_.minimum_image(p.x[i] - list_.reference(0, i));
+    const double dy = box_.minimum_image(p.y[i] - list_.reference(1, i));
+    const double dz = box_.minimum_image(p.z[i] - list_.reference(2, i));
+    if (dx * dx + dy * dy + dz * dz > trigger2) moved_far = true;
   }
-  if (list_.needs_rebuild(p, box_)) list_.rebuild(p, box_);
+  if (moved_far) list_.rebuild(p, box_);
   ++step_;
   compute_forces();
 #pragma omp parallel for schedule(static)

@@ -15,12 +15,12 @@ double WhiteNoiseHeating::apply(Particles& p, std::int64_t step) {
   // One pass: kick, and sum v^2 before and v, v^2 after; kinetic energy after removing the mean
   // velocity V is then sum v^2/2 - N V^2/2, exactly for m = 1.
   const auto sums = deterministic_sum<5>(n, [&](std::size_t i, std::array<double, 5>& acc) {
-    const auto u = philox_block(seed_, Stream::kWhiteNoise, static_cast<std::uint64_t>(step),
-                                static_cast<std::uint64_t>(p.tag[i]));
+    const auto u =
+        kick_block(seed_, static_cast<std::uint64_t>(step), static_cast<std::uint64_t>(p.tag[i]));
     acc[0] += p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i] + p.vz[i] * p.vz[i];
-    p.vx[i] += amplitude_ * (to_unit(u.v[0]) - 0.5);
-    p.vy[i] += amplitude_ * (to_unit(u.v[1]) - 0.5);
-    p.vz[i] += amplitude_ * (to_unit(u.v[2]) - 0.5);
+    p.vx[i] += amplitude_ * (to_unit32(u.v[0]) - 0.5);
+    p.vy[i] += amplitude_ * (to_unit32(u.v[1]) - 0.5);
+    p.vz[i] += amplitude_ * (to_unit32(u.v[2]) - 0.5);
     acc[1] += p.vx[i];
     acc[2] += p.vy[i];
     acc[3] += p.vz[i];

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <omp.h>
+
 namespace granular::md {
 
 NeighborList::NeighborList(double interaction_range, double skin)
@@ -42,12 +44,12 @@ void NeighborList::rebuild(Particles& p, const Box& box) {
   for (std::size_t c = 0; c + 1 < grid_.start.size(); ++c)
     for (std::uint32_t k = grid_.start[c]; k < grid_.start[c + 1]; ++k) sorted_cells[k] = c;
   grid_.cell_of.swap(sorted_cells);
-  while (!fill(p, box)) stride_ *= 2;
+  fill(p, box);
 }
 
 void NeighborList::build_in_place(const Particles& p, const Box& box) {
   bin(p, box);
-  while (!fill(p, box)) stride_ *= 2;
+  fill(p, box);
 }
 
 void NeighborList::restore(Particles& p, const Box& box, std::vector<double> x0,
@@ -60,47 +62,69 @@ void NeighborList::restore(Particles& p, const Box& box, std::vector<double> x0,
   --builds_;  // a restore is not a new build
 }
 
-bool NeighborList::fill(const Particles& p, const Box& box) {
-  const std::size_t n = p.size();
-  list_.resize(n * stride_);
-  count_.assign(n, 0);
+template <class Visit>
+void NeighborList::for_each_candidate(const Particles& p, const Box& box, std::size_t i,
+                                      Visit&& visit) const {
   const double range2 = list_range_ * list_range_;
   const int per_side = grid_.per_side;
-  bool overflow = false;
-#pragma omp parallel for schedule(static) reduction(|| : overflow)
-  for (std::size_t i = 0; i < n; ++i) {
-    const int c = static_cast<int>(grid_.cell_of[i]);
-    const int cx = c % per_side, cy = (c / per_side) % per_side, cz = c / (per_side * per_side);
-    const int reach = per_side >= 3 ? 1 : 0;
-    std::int32_t found = 0;
-    std::int32_t* out = &list_[i * stride_];
-    for (int dz = -reach; dz <= reach; ++dz)
-      for (int dy = -reach; dy <= reach; ++dy)
-        for (int dx = -reach; dx <= reach; ++dx) {
-          const int nx = (cx + dx + per_side) % per_side, ny = (cy + dy + per_side) % per_side,
-                    nz = (cz + dz + per_side) % per_side;
-          const std::size_t cell = (static_cast<std::size_t>(nz) * per_side + ny) * per_side + nx;
-          for (std::uint32_t k = grid_.start[cell]; k < grid_.start[cell + 1]; ++k) {
-            const std::uint32_t j = grid_.order[k];
-            if (j == i) continue;
-            const double ddx = box.minimum_image(p.x[i] - p.x[j]);
-            const double ddy = box.minimum_image(p.y[i] - p.y[j]);
-            const double ddz = box.minimum_image(p.z[i] - p.z[j]);
-            if (ddx * ddx + ddy * ddy + ddz * ddz < range2) {
-              if (found < stride_) out[found] = static_cast<std::int32_t>(j);
-              ++found;
-            }
-          }
+  const int c = static_cast<int>(grid_.cell_of[i]);
+  const int cx = c % per_side, cy = (c / per_side) % per_side, cz = c / (per_side * per_side);
+  const int reach = per_side >= 3 ? 1 : 0;
+  auto wrap = [per_side](int k) { return k < 0 ? k + per_side : k >= per_side ? k - per_side : k; };
+  for (int dz = -reach; dz <= reach; ++dz)
+    for (int dy = -reach; dy <= reach; ++dy) {
+      const std::size_t row =
+          (static_cast<std::size_t>(wrap(cz + dz)) * per_side + wrap(cy + dy)) * per_side;
+      for (int dx = -reach; dx <= reach; ++dx) {
+        const std::size_t cell = row + wrap(cx + dx);
+        for (std::uint32_t k = grid_.start[cell]; k < grid_.start[cell + 1]; ++k) {
+          const std::uint32_t j = grid_.order[k];
+          if (j == i) continue;
+          const double ddx = box.minimum_image(p.x[i] - p.x[j]);
+          const double ddy = box.minimum_image(p.y[i] - p.y[j]);
+          const double ddz = box.minimum_image(p.z[i] - p.z[j]);
+          if (ddx * ddx + ddy * ddy + ddz * ddz < range2) visit(static_cast<std::int32_t>(j));
         }
-    count_[i] = found;
-    if (found > stride_) overflow = true;
+      }
+    }
+}
+
+void NeighborList::fill(const Particles& p, const Box& box) {
+  // One scan of the candidates: each thread fills its static block of particles into its own
+  // buffer, and the blocks are joined in block order, which is the serial order whatever the
+  // thread count (so forces stay bitwise independent of it).
+  const std::size_t n = p.size();
+  offset_.resize(n + 1);
+  offset_[0] = 0;
+#pragma omp parallel
+  {
+    const std::size_t threads = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t lo = n * t / threads, hi = n * (t + 1) / threads;
+    std::vector<std::int32_t> local;
+    local.reserve((hi - lo) * 8);
+    for (std::size_t i = lo; i < hi; ++i) {
+      for_each_candidate(p, box, i, [&](std::int32_t j) { local.push_back(j); });
+      offset_[i + 1] = static_cast<std::uint32_t>(local.size());  // local for now
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      block_end_.assign(threads + 1, 0);
+      for (std::size_t k = 0; k < threads; ++k) {
+        const std::size_t end_of_k = n * (k + 1) / threads, start_of_k = n * k / threads;
+        block_end_[k + 1] = block_end_[k] + (end_of_k > start_of_k ? offset_[end_of_k] : 0);
+      }
+      list_.resize(block_end_[threads]);
+    }
+    const std::uint32_t base = block_end_[t];
+    for (std::size_t i = lo; i < hi; ++i) offset_[i + 1] += base;
+    std::copy(local.begin(), local.end(), list_.begin() + base);
   }
-  if (overflow) return false;
   x0_ = p.x;
   y0_ = p.y;
   z0_ = p.z;
   ++builds_;
-  return true;
 }
 
 bool NeighborList::needs_rebuild(const Particles& p, const Box& box) const {
@@ -118,9 +142,7 @@ bool NeighborList::needs_rebuild(const Particles& p, const Box& box) const {
 }
 
 std::size_t NeighborList::total_pairs() const {
-  std::size_t total = 0;
-  for (auto c : count_) total += static_cast<std::size_t>(c);
-  return total / 2;
+  return list_.size() / 2;
 }
 
 }  // namespace granular::md

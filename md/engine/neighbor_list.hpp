@@ -1,4 +1,5 @@
-// A full Verlet list (each pair stored for both partners) built from a cell list, with a skin.
+// A full Verlet list (each pair stored for both partners) built from a cell list, with a skin,
+// stored as compressed rows (4 bytes per stored neighbour).
 // Full rather than half: every particle's force is then summed by one thread in a fixed order,
 // so results are bitwise independent of the thread count, and no force buffers need reducing.
 // The list is rebuilt when some particle has moved more than half the skin since the last build;
@@ -22,6 +23,12 @@ class NeighborList {
   // Builds from the current order without sorting (used when restoring a saved list).
   void build_in_place(const Particles& p, const Box& box);
   bool needs_rebuild(const Particles& p, const Box& box) const;
+  // Squared displacement beyond which a rebuild is due ((skin/2)^2); the engine fuses this test
+  // into its drift loop and calls rebuild() itself.
+  double trigger_distance2() const { return 0.25 * skin_ * skin_; }
+  double reference(int axis, std::size_t i) const {
+    return axis == 0 ? x0_[i] : axis == 1 ? y0_[i] : z0_[i];
+  }
   // Recreates the list exactly as it was last built, from the positions it was built at
   // (checkpoint restore: same neighbours in the same order, hence bitwise-equal forces).
   void restore(Particles& p, const Box& box, std::vector<double> x0, std::vector<double> y0,
@@ -30,8 +37,10 @@ class NeighborList {
   const std::vector<double>& reference_y() const { return y0_; }
   const std::vector<double>& reference_z() const { return z0_; }
 
-  const std::int32_t* neighbors(std::size_t i) const { return &list_[i * stride_]; }
-  std::int32_t count(std::size_t i) const { return count_[i]; }
+  const std::int32_t* neighbors(std::size_t i) const { return list_.data() + offset_[i]; }
+  std::int32_t count(std::size_t i) const {
+    return static_cast<std::int32_t>(offset_[i + 1] - offset_[i]);
+  }
   std::int64_t builds() const { return builds_; }
   double list_range() const { return list_range_; }
   std::size_t total_pairs() const;
@@ -45,13 +54,15 @@ class NeighborList {
     std::vector<std::uint32_t> cell_of;
   };
   void bin(const Particles& p, const Box& box);
-  bool fill(const Particles& p, const Box& box);  // false if some particle overflowed stride_
+  void fill(const Particles& p, const Box& box);  // compressed rows: a count pass, then a fill pass
+  template <class Visit>
+  void for_each_candidate(const Particles& p, const Box& box, std::size_t i, Visit&& visit) const;
 
   double skin_;
   double list_range_;
-  int stride_ = 32;
-  std::vector<std::int32_t> list_;
-  std::vector<std::int32_t> count_;
+  std::vector<std::int32_t> list_;     // neighbours of i at [offset_[i], offset_[i+1])
+  std::vector<std::uint32_t> offset_;  // N * neighbours < 2^32 (N up to ~10^8 at phi = 0.74)
+  std::vector<std::uint32_t> block_end_;
   std::vector<double> x0_, y0_, z0_;
   CellGrid grid_;
   std::int64_t builds_ = 0;

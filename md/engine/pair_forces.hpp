@@ -18,7 +18,7 @@ namespace granular::md {
 // The closest pair found inside the hard core (r <= R1), where the force is undefined.
 struct CoreOverlap {
   bool found = false;
-  std::int64_t tag_i = -1, tag_j = -1;
+  std::int32_t tag_i = -1, tag_j = -1;
   double r = std::numeric_limits<double>::infinity();
 };
 
@@ -64,7 +64,8 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
       }
     }
     if constexpr (Law::kUsesVelocity) {
-      p.ffx[i] = ffx, p.ffy[i] = ffy, p.ffz[i] = ffz;
+      p.ffx[i] = static_cast<float>(ffx), p.ffy[i] = static_cast<float>(ffy),
+      p.ffz[i] = static_cast<float>(ffz);
       fx += ffx, fy += ffy, fz += ffz;
     }
     p.fx[i] = fx;

@@ -15,7 +15,9 @@ void Particles::permute(const std::vector<std::uint32_t>& order) {
   for (auto* a : real_arrays()) apply_order(*a, order, real_scratch);
   std::vector<std::int32_t> image_scratch;
   for (auto* a : image_arrays()) apply_order(*a, order, image_scratch);
-  std::vector<std::int64_t> tag_scratch;
+  std::vector<float> float_scratch;
+  for (auto* a : friction_arrays()) apply_order(*a, order, float_scratch);
+  std::vector<std::int32_t> tag_scratch;
   apply_order(tag, order, tag_scratch);
 }
 

@@ -14,8 +14,10 @@ struct Particles {
   std::vector<double> vx, vy, vz;        // velocities
   std::vector<double> fx, fy, fz;        // forces (mass m = 1, so also accelerations)
   std::vector<std::int32_t> ix, iy, iz;  // periodic images crossed, for unwrapped positions
-  std::vector<std::int64_t> tag;
-  std::vector<double> ffx, ffy, ffz;  // the friction part of f (empty unless friction is on)
+  std::vector<std::int32_t> tag;
+  // The friction part of f, only to book its work (the kicks use the double total f): float is
+  // ample for that and saves 12 bytes per particle. Empty unless friction is on.
+  std::vector<float> ffx, ffy, ffz;
   std::vector<double> friction_work;  // energy removed by friction from this particle so far
 
   explicit Particles(std::size_t n = 0) { resize(n); }
@@ -27,22 +29,24 @@ struct Particles {
     ffx.clear(), ffy.clear(), ffz.clear();
     for (auto* a : image_arrays()) a->assign(n, 0);
     tag.resize(n);
-    for (std::size_t i = 0; i < n; ++i) tag[i] = static_cast<std::int64_t>(i);
+    for (std::size_t i = 0; i < n; ++i) tag[i] = static_cast<std::int32_t>(i);
   }
 
   // Reorders every array so that new slot k holds old particle order[k].
   void permute(const std::vector<std::uint32_t>& order);
 
   void enable_friction_forces() {
-    ffx.assign(size(), 0.0), ffy.assign(size(), 0.0), ffz.assign(size(), 0.0);
+    ffx.assign(size(), 0.0f), ffy.assign(size(), 0.0f), ffz.assign(size(), 0.0f);
   }
   bool has_friction_forces() const { return !ffx.empty(); }
 
   // Every per-particle array in use (friction forces only when allocated).
   std::vector<std::vector<double>*> real_arrays() {
-    std::vector<std::vector<double>*> a{&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz, &friction_work};
-    if (has_friction_forces()) a.insert(a.end(), {&ffx, &ffy, &ffz});
-    return a;
+    return {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz, &friction_work};
+  }
+  std::vector<std::vector<float>*> friction_arrays() {
+    if (!has_friction_forces()) return {};
+    return {&ffx, &ffy, &ffz};
   }
   std::vector<std::vector<std::int32_t>*> image_arrays() { return {&ix, &iy, &iz}; }
 };
