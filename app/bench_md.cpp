@@ -62,7 +62,8 @@ int bench_md(const std::vector<double>& sizes, int repeats, const std::string& d
   for (double phi : {0.10, 0.40})
     for (double n : sizes) {
       md::Box box;
-      const md::Particles start = melted_fluid(static_cast<std::size_t>(n), phi, 1, 300, box);
+      // 2000 steps (t = 1, a few collisions per particle) so every N is timed as a collided fluid.
+      const md::Particles start = melted_fluid(static_cast<std::size_t>(n), phi, 1, 2000, box);
       const int steps = std::max(100, static_cast<int>(3e7 / n));
       for (bool full : {false, true})
         for (int t : {1, 2}) {

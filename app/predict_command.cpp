@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "atomic_file.hpp"
+#include "binary_collision.hpp"
 #include "cli_helpers.hpp"
 #include "commands.hpp"
 #include "cooling_fit.hpp"
@@ -25,8 +26,8 @@ struct CoolingConstant {
   std::string source;
 };
 
-CoolingConstant choose_k(const scene::Scene& s, std::optional<double> k,
-                         const std::string& k_from) {
+CoolingConstant choose_k(const scene::Scene& s, std::optional<double> k, const std::string& k_from,
+                         const std::string& model, double T0) {
   if (k) {
     if (!(std::isfinite(*k) && *k >= 0))
       throw std::invalid_argument(fmt::format("--k = {}: must be a finite number >= 0", *k));
@@ -42,6 +43,17 @@ CoolingConstant choose_k(const scene::Scene& s, std::optional<double> k,
   }
   const double mu = s.friction ? s.friction->mu : 0.0;
   const double chi = kinetic::chi_carnahan_starling(s.system.volume_fraction);
+  if (model == "binary") {
+    // k(T) from the exact binary collision varies ~3% per decade of T: evaluate it at T0.
+    const double T_ref = T0 > 0 ? T0 : 1.0;
+    const kinetic::FrictionalPair pair{s.potential.V0, s.potential.R1, s.potential.R2, mu};
+    return {
+        mu > 0 ? kinetic::binary_cooling_constant(pair, s.number_density(), chi, T_ref) : 0.0,
+        fmt::format(
+            "exact binary frictional collision, Maxwellian average at T = {:g}, Carnahan-Starling "
+            "chi({:g}) = {:.6g} with sigma = R1, n = {:.6g}",
+            T_ref, s.system.volume_fraction, chi, s.number_density())};
+  }
   return {
       kinetic::heuristic_cooling_constant(mu, s.number_density(), s.potential.R1, chi),
       fmt::format("paper heuristic (mu/3) omega(T0)/sqrt(T0), Enskog omega with sigma = R1 = {:g}, "
@@ -59,7 +71,7 @@ Command add_predict_command(CLI::App& cli) {
   auto* cmd = cli.add_subcommand(
       "predict", "Reduced temperature model dT/dt = m xi^2 - k T^{3/2} for a scene");
   struct Options {
-    std::string scene, out, xi, k_from, solver = "closed-form";
+    std::string scene, out, xi, k_from, solver = "closed-form", k_model = "binary";
     std::optional<double> k, T0;
     double rtol = 1e-10;
     int points = 400;
@@ -70,6 +82,9 @@ Command add_predict_command(CLI::App& cli) {
   cmd->add_option("--k", opt->k, "cooling constant k (overrides theory)");
   cmd->add_option("--k-from", opt->k_from,
                   "fit k to the free-cooling thermo.csv of this run directory");
+  cmd->add_option("--k-model", opt->k_model,
+                  "binary (default: the exact binary collision) or heuristic (the paper's)")
+      ->check(CLI::IsMember({"binary", "heuristic"}));
   cmd->add_option("--T0", opt->T0, "initial temperature (default: the scene's [init] temperature)");
   cmd->add_option("--solver", opt->solver,
                   "closed-form, cvode-bdf, cvode-adams, odeint-dopri5, odeint-rosenbrock4");
@@ -79,8 +94,8 @@ Command add_predict_command(CLI::App& cli) {
   cmd->add_option("-o,--output", opt->out, "output directory (default: runs/<scene>-predict)");
   return [opt]() -> int {
     const scene::Scene s = scene_or_default(opt->scene);
-    const CoolingConstant k = choose_k(s, opt->k, opt->k_from);
     const double T0 = opt->T0.value_or(s.init.temperature);
+    const CoolingConstant k = choose_k(s, opt->k, opt->k_from, opt->k_model, T0);
     const double xi = s.heating ? s.heating->xi : 0.0;
     const kinetic::CoolingModel model{xi * xi, k.k};  // m = 1
     kinetic::check_inputs(model, T0);

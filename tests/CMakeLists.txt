@@ -44,3 +44,11 @@ set(GRANULAR_TEST_LIBS granular_kinetic)
 granular_test(test_sonine_estimator unit unit/test_sonine_estimator.cpp)
 set(GRANULAR_TEST_LIBS granular_md)
 granular_test(test_dense_packings long long/test_dense_packings.cpp)
+
+# Longer validation campaigns (not run by CI): ctest -L validation.
+add_test(NAME validation.medium_campaign
+  COMMAND $<TARGET_FILE:granular> campaign ${PROJECT_SOURCE_DIR}/data/campaigns/medium.toml -o medium_campaign --jobs 2)
+set_tests_properties(validation.medium_campaign PROPERTIES LABELS validation TIMEOUT 7200)
+set(GRANULAR_TEST_LIBS granular_kinetic)
+granular_test(test_binary_collision integration integration/test_binary_collision.cpp)
+set(GRANULAR_TEST_LIBS granular_md)

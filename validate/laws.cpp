@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <gsl/gsl_cdf.h>
 
+#include "binary_collision.hpp"
 #include "cooling_fit.hpp"
 #include "cooling_model.hpp"
 #include "dsmc.hpp"
@@ -40,6 +41,7 @@ constexpr double kCrossoverAllowance = 0.15;  // t_s from a smoothed, noisy deri
 constexpr double kDsmcAllowance = 0.01;       // the paper's "comparable": friction is not IHS
 constexpr double kBalanceTolerance = 2e-3;    // 10x the measured residual at dt = 5e-4 (tests)
 constexpr double kStationarityAllowance = 0.02;
+constexpr double kBinaryAllowance = 0.05;  // issue target; Enskog chi and sigma = R1 at phi <= 0.15
 
 LawResult judge(std::string law, std::string group, double measured, double error, double expected,
                 double allowance, std::string note = "") {
@@ -189,6 +191,19 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
     const double n = e.runs.front()->scene.number_density();
     const double heuristic = kinetic::heuristic_cooling_constant(
         e.mu(), n, e.runs.front()->scene.potential.R1, kinetic::chi_carnahan_starling(e.phi()));
+    if (e.phi() <= 0.15) {
+      // The binary-collision k at the fit window's middle temperature, sqrt(T0 * 0.1 T0).
+      const auto& sc = e.runs.front()->scene;
+      const double T_mid = std::sqrt(0.1) * col(e.runs.front()->thermo, "T").front();
+      const kinetic::FrictionalPair pair{sc.potential.V0, sc.potential.R1, sc.potential.R2, e.mu()};
+      const double kb =
+          kinetic::binary_cooling_constant(pair, n, kinetic::chi_carnahan_starling(e.phi()), T_mid);
+      out.push_back(judge("cooling_constant_vs_binary", e.label, k.value / kb, k.error / kb, 1.0,
+                          kBinaryAllowance,
+                          fmt::format("k_MD = {:.4g}; exact binary collision k({:.3g}) = {:.4g} "
+                                      "with chi_CS(phi), sigma = R1",
+                                      k.value, T_mid, kb)));
+    }
     out.push_back({"cooling_constant_vs_heuristic", e.label, k.value / heuristic,
                    (k.value - k.error) / heuristic, (k.value + k.error) / heuristic, 1.0, 0.0,
                    Verdict::kInfo,

@@ -1,0 +1,36 @@
+// The exact binary collision of two frictional grains (beyond the paper): the relative motion,
+// reduced mass m/2, through the shell V0((R2-r)/(r-R1))^2 under the conservative force and the
+// solid friction mu |F^n| (v_i - v_j)/|v_i - v_j|. Friction acts along the relative velocity, so
+// the motion stays in the plane of the initial separation and velocity.
+#pragma once
+
+namespace granular::kinetic {
+
+struct FrictionalPair {
+  double V0 = 10.0, R1 = 1.0, R2 = 1.1, mu = 0.1;  // m = 1
+};
+
+struct CollisionOutcome {
+  double energy_lost = 0;           // Delta E = (m/4)(w^2 - w'^2), >= 0
+  double exit_speed = 0;            // |g'|
+  double exit_gx = 0, exit_gy = 0;  // g' in the collision plane (g = (w, 0), b along +y)
+  double exit_x = 0, exit_y = 0;    // where the pair leaves the shell
+  double deflection = 0;            // angle between g and g' (radians)
+  double contact_time = 0;          // time spent inside r < R2
+  double closest_approach = 0;      // min r
+};
+
+// Relative speed w > 0 and impact parameter b in [0, R2); error-controlled GSL rk8pd with
+// relative tolerance `rtol`. Throws std::invalid_argument for w <= 0 or b outside [0, R2).
+CollisionOutcome collide_exactly(const FrictionalPair& pair, double w, double b,
+                                 double rtol = 1e-10);
+
+// Energy-loss cross-section sigma_E(w) = integral_0^R2 2 pi b Delta E(w, b) db.
+double energy_loss_cross_section(const FrictionalPair& pair, double w, double rtol = 1e-7);
+
+// The cooling constant of a dilute gas from the exact collision: with Maxwellian relative
+// velocities (reduced mass m/2) at temperature T and contact value chi,
+//   -dT/dt = (2/(3n)) (n^2/2) chi < w sigma_E(w) > = k(T) T^{3/2}.
+double binary_cooling_constant(const FrictionalPair& pair, double n, double chi, double T);
+
+}  // namespace granular::kinetic

@@ -1,0 +1,127 @@
+// The exact binary frictional collision and the cooling constant it implies.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include <gsl/gsl_integration.h>
+#include <gsl/gsl_roots.h>
+
+#include "binary_collision.hpp"
+#include "enskog.hpp"
+
+using namespace granular::kinetic;
+
+namespace {
+
+double shell(const FrictionalPair& p, double r) {
+  if (r >= p.R2) return 0;
+  const double q = (p.R2 - r) / (r - p.R1);
+  return p.V0 * q * q;
+}
+
+// Classical deflection chi = pi - 2 b integral_{r_min}^inf dr / (r^2 sqrt(1 - b^2/r^2 - V/E)),
+// E = (m/4) w^2 (reduced mass m/2); the part beyond R2 is arcsin(b/R2). The inner integral has
+// an inverse-square-root end point at r_min, which GSL's qags extrapolation handles.
+double deflection_integral(const FrictionalPair& p, double w, double b) {
+  const double E = 0.25 * w * w;
+  auto radicand = [&](double r) { return 1 - b * b / (r * r) - shell(p, r) / E; };
+  // r_min: the root of the radicand in (R1, R2), by bisection (the radicand rises with r).
+  double lo = p.R1 * (1 + 1e-12), hi = p.R2;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (radicand(mid) > 0 ? hi : lo) = mid;
+  }
+  const double r_min = hi;
+  auto f = [&](double r) { return b / (r * r * std::sqrt(std::max(radicand(r), 1e-300))); };
+  gsl_integration_workspace* ws = gsl_integration_workspace_alloc(1000);
+  gsl_function fn{[](double x, void* q) { return (*static_cast<decltype(f)*>(q))(x); }, &f};
+  double inner = 0, err = 0;
+  gsl_integration_qags(&fn, r_min, p.R2, 0, 1e-10, 1000, ws, &inner, &err);
+  gsl_integration_workspace_free(ws);
+  return std::numbers::pi - 2 * (std::asin(b / p.R2) + inner);
+}
+
+}  // namespace
+
+// Without friction the collision is elastic to the integrator's tolerance, angular momentum is
+// conserved (the exit impact parameter equals b), and the deflection angle matches the classical
+// deflection integral by quadrature.
+TEST(BinaryCollision, FrictionlessIsElasticAndMatchesTheDeflectionIntegral) {
+  FrictionalPair p;
+  p.mu = 0;
+  for (double w : {1.0, 3.0})
+    for (double b : {0.1, 0.5, 0.9, 1.05}) {
+      const auto o = collide_exactly(p, w, b);
+      EXPECT_NEAR(o.energy_lost, 0.0, 1e-8 * w * w) << "w = " << w << ", b = " << b;
+      const double exit_b = std::abs(o.exit_x * o.exit_gy - o.exit_y * o.exit_gx) / o.exit_speed;
+      EXPECT_NEAR(exit_b, b, 1e-8);
+      EXPECT_NEAR(o.deflection, deflection_integral(p, w, b), 1e-6) << "w = " << w << ", b = " << b;
+    }
+}
+
+// Time reversal at mu = 0: restarting from the exit with the velocity reversed retraces the path,
+// so a pair that enters at the reversed exit state leaves where the first one came in; in the
+// frame of the collision that is: same speed, same impact parameter, same deflection.
+TEST(BinaryCollision, FrictionlessCollisionIsTimeReversible) {
+  FrictionalPair p;
+  p.mu = 0;
+  const auto forward = collide_exactly(p, 2.0, 0.7);
+  const double exit_b =
+      std::abs(forward.exit_x * forward.exit_gy - forward.exit_y * forward.exit_gx) /
+      forward.exit_speed;
+  const auto back = collide_exactly(p, forward.exit_speed, exit_b);
+  EXPECT_NEAR(back.exit_speed, 2.0, 1e-8);
+  EXPECT_NEAR(back.deflection, forward.deflection, 1e-8);
+  EXPECT_NEAR(back.contact_time, forward.contact_time,
+              0.02 * forward.contact_time);  // output grid: 1% of the crossing time
+}
+
+// Head-on restitution is exact for any repulsive shell: on approach friction adds to the
+// repulsion, (m/4) w^2 = (1 + mu) V(r_c); on departure it subtracts, (m/4) w'^2 = (1 - mu) V(r_c);
+// hence e^2 = w'^2 / w^2 = (1 - mu)/(1 + mu), whatever V, w and the closest approach. The friction
+// ramp below g = 1e-3 w at the turning point costs ~1e-7.
+TEST(BinaryCollision, HeadOnRestitutionIsExact) {
+  for (double mu : {0.05, 0.1, 0.3})
+    for (double w : {0.5, 2.0, 8.0}) {
+      FrictionalPair p;
+      p.mu = mu;
+      const auto o = collide_exactly(p, w, 0.0);
+      EXPECT_NEAR(o.exit_speed * o.exit_speed / (w * w), (1 - mu) / (1 + mu), 1e-6)
+          << "mu = " << mu << ", w = " << w;
+      EXPECT_NEAR(shell(p, o.closest_approach), 0.25 * w * w / (1 + mu),
+                  0.01 * 0.25 * w * w);  // output grid resolution
+    }
+}
+
+// Friction always removes energy, and grazing collisions (b -> R2) fade smoothly to zero loss.
+TEST(BinaryCollision, FrictionRemovesEnergyAndGrazingIsSmooth) {
+  FrictionalPair p;
+  for (double w : {0.3, 1.0, 4.0})
+    for (int k = 0; k <= 10; ++k)
+      EXPECT_GT(collide_exactly(p, w, 0.1 * k).energy_lost, 0.0) << w << " " << 0.1 * k;
+  double previous = collide_exactly(p, 2.0, 1.09).energy_lost;
+  for (double gap : {1e-3, 1e-5, 1e-7, 1e-9}) {
+    const double loss = collide_exactly(p, 2.0, p.R2 - gap).energy_lost;
+    EXPECT_GT(loss, 0.0);
+    EXPECT_LT(loss, previous);
+    previous = loss;
+  }
+  EXPECT_THROW(collide_exactly(p, 2.0, 1.1), std::invalid_argument);
+  EXPECT_THROW(collide_exactly(p, 0.0, 0.5), std::invalid_argument);
+}
+
+// The cooling constant from the exact collision, at phi = 0.10 with Carnahan-Starling chi: it is
+// several times the paper's heuristic (mu/3) omega/sqrt(T0), and depends on T only weakly. Its
+// value against MD free cooling (k_MD = 0.2605 in the quick campaign; 4% above) is the
+// validator's law cooling_constant_vs_binary.
+TEST(BinaryCoolingConstant, IsSeveralTimesTheHeuristicAndNearlyIndependentOfT) {
+  const FrictionalPair p;
+  const double n = 6 * 0.1 / std::numbers::pi, chi = chi_carnahan_starling(0.1);
+  const double k1 = binary_cooling_constant(p, n, chi, 1.0),
+               k03 = binary_cooling_constant(p, n, chi, 0.3);
+  const double heuristic = heuristic_cooling_constant(0.1, n, 1.0, chi);
+  EXPECT_GT(k1 / heuristic, 3.0);
+  EXPECT_LT(k1 / heuristic, 6.0);
+  EXPECT_NEAR(k03 / k1, 1.0, 0.05);
+}
