@@ -140,6 +140,12 @@ SteadyState steady_state(const Ensemble& e) {
   std::vector<const std::vector<double>*> curves;
   for (const RunData* r : e.runs) curves.push_back(&col(r->thermo, "T"));
   s.t_s = crossover_time(col(e.runs.front()->thermo, "t"), average_curves(curves));
+  // t_s is a noisy derivative: at N = 2000 the fall of beta to 0.01 is only ~2x the smoothed
+  // noise, so its scatter over seeds is part of the verdict.
+  std::vector<double> valid;
+  for (double x : ts)
+    if (x > 0) valid.push_back(x);
+  if (valid.size() >= 2) s.t_s_error = kinetic::mean_and_error(valid).error;
   return s;
 }
 
@@ -306,11 +312,12 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
         const double T0 = col(h->e->runs.front()->thermo, "T").front();
         const auto ode = kinetic::observables({h->e->xi() * h->e->xi(), it->second}, T0);
         if (!ode.crossover) continue;
-        out.push_back(judge(
-            "crossover_time_vs_ode", h->e->label, h->s.t_s / *ode.crossover, 0.0, 1.0,
-            kCrossoverAllowance + 0.15,
-            fmt::format("t_s(MD) = {:.4g} (smoothed beta = 0.01) / t_s(ODE, k = {:.4g}) = {:.4g}",
-                        h->s.t_s, it->second, *ode.crossover)));
+        out.push_back(
+            judge("crossover_time_vs_ode", h->e->label, h->s.t_s / *ode.crossover,
+                  h->s.t_s_error / *ode.crossover, 1.0, kCrossoverAllowance + 0.15,
+                  fmt::format("t_s(MD) = {:.4g} +- {:.2g} over seeds (smoothed beta = 0.01) / "
+                              "t_s(ODE, k = {:.4g}) = {:.4g}",
+                              h->s.t_s, h->s.t_s_error, it->second, *ode.crossover)));
       }
     if (lts.size() >= 2) {
       const LineFit ft = fit_line(lxt, lts);

@@ -32,6 +32,7 @@ struct LawOptions {
 // Steady-state numbers of one heated ensemble (second half of the run), with seed errors.
 struct SteadyState {
   double T = 0, T_error = 0, D = 0, D_error = 0, t_s = -1;
+  double t_s_error = 0;  // standard error of t_s over seeds (0 with one seed)
   double a2 = 0, a2_error = 0, a3 = 0, a3_error = 0, a4 = 0, a4_error = 0;
   bool has_sonine = false, has_msd = false;
 };
