@@ -59,25 +59,39 @@ void write_figures(const std::string& dir, const std::vector<Ensemble>& ensemble
 
   // Fig. 3/4/8: T_s, t_s and D against xi from the steady states.
   std::string steady = "phi,xi,T_s,T_s_err,t_s,D,D_err,a2,a2_err,a3,a3_err,a4,a4_err\n";
+  std::string phis;                                   // one series per volume fraction
+  double anchor_xi = 0, anchor_T = 0, anchor_ts = 0;  // the guides' anchor: the first point
   for (const Ensemble& e : ensembles) {
     if (!e.heated() || e.xi() <= 0) continue;
     const SteadyState s = steady_state(e);
+    const std::string phi = fmt::format("{:g}", e.phi());
+    if ((" " + phis + " ").find(" " + phi + " ") == std::string::npos)
+      phis += (phis.empty() ? "" : " ") + phi;
+    if (anchor_xi == 0) anchor_xi = e.xi(), anchor_T = s.T, anchor_ts = s.t_s;
     steady += fmt::format(
         "{:g},{:g},{:.6g},{:.3g},{:.6g},{:.6g},{:.3g},{:.5g},{:.3g},{:.5g},{:.3g},{:.5g},{:.3g}\n",
         e.phi(), e.xi(), s.T, s.T_error, s.t_s, s.D, s.D_error, s.a2, s.a2_error, s.a3, s.a3_error,
         s.a4, s.a4_error);
   }
   io::write_file_atomically(dir + "/steady_states.csv", steady);
-  make_figure(dir, "fig3_steady_temperature",
-              "set datafile separator ','\nset logscale xy\nset xlabel 'noise strength xi'\nset "
-              "ylabel 'steady temperature T_s'\n"
-              "set key top left\nplot 'steady_states.csv' u 2:3:4 w yerrorbars pt 7 t 'MD', "
-              "'' u 2:(($2/0.25)**(4./3.)*0.5) w l dt 2 t 'slope 4/3 (guide)'");
-  make_figure(dir, "fig4_crossover",
-              "set datafile separator ','\nset logscale xy\nset xlabel 'noise strength xi'\nset "
-              "ylabel 'crossover time t_s'\n"
-              "plot 'steady_states.csv' u 2:($5>0?$5:1/0) w p pt 7 t 'MD (beta = 0.01)', '' u "
-              "2:(20*($2/0.25)**(-2./3.)) w l dt 2 t 'slope -2/3 (guide)'");
+  make_figure(
+      dir, "fig3_steady_temperature",
+      fmt::format("set datafile separator ','\nset logscale xy\nset xlabel 'noise strength xi'\n"
+                  "set ylabel 'steady temperature T_s'\nset key top left\nphis = \"{}\"\n"
+                  "plot for [p in phis] 'steady_states.csv' u (abs($1-p)<1e-9?$2:1/0):3:4 w "
+                  "yerrorbars pt 7 "
+                  "t 'MD, phi = '.p, '' u 2:({:g}*($2/{:g})**(4./3.)) w l dt 2 lc rgb 'black' t "
+                  "'slope 4/3'",
+                  phis, anchor_T, anchor_xi));
+  make_figure(
+      dir, "fig4_crossover",
+      fmt::format(
+          "set datafile separator ','\nset logscale xy\nset xlabel 'noise strength xi'\n"
+          "set ylabel 'crossover time t_s (beta = 0.01)'\nphis = \"{}\"\n"
+          "plot for [p in phis] 'steady_states.csv' u (abs($1-p)<1e-9 && $5>0?$2:1/0):5 w p pt 7 "
+          "t 'MD, phi = '.p, '' u 2:({:g}*($2/{:g})**(-2./3.)) w l dt 2 lc rgb 'black' t 'slope "
+          "-2/3'",
+          phis, anchor_ts > 0 ? anchor_ts : 1.0, anchor_xi));
 
   // Fig. 5: steady VDFs against Maxwell-Boltzmann, lin-log; Fig. 6: a2, a3, a4 against t;
   // Fig. 7: tagged trajectories; Fig. 8: MSD against t.
