@@ -10,6 +10,7 @@ endif()
 
 option(GRANULAR_NATIVE "Tune for the CPU that builds (the binary must run where it was built)" ON)
 option(GRANULAR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRANULAR_UNIT_TESTS_ONLY "Build the libraries and the unit tests only (the sanitizer preset: CI time)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(GRANULAR_NATIVE AND NOT GRANULAR_SANITIZE)
@@ -33,9 +34,10 @@ find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 add_subdirectory(kinetic)
 add_subdirectory(md)
-add_subdirectory(validate)
-add_subdirectory(app)
-add_subdirectory(bench)
+if(NOT GRANULAR_UNIT_TESTS_ONLY)
+  add_subdirectory(validate)
+  add_subdirectory(app)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

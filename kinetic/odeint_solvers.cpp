@@ -16,6 +16,23 @@ namespace {
 
 namespace ode = boost::numeric::odeint;
 
+// Integrates `system` adaptively from t = 0 through each of the increasing `times`, reading T out
+// of the state with `value`; T is clipped at 0 (a solver's overshoot is never reported).
+template <class Stepper, class System, class State, class Value>
+std::vector<double> integrate_over_times(Stepper stepper, System system, State y,
+                                         const std::vector<double>& times, Value value) {
+  std::vector<double> out;
+  double t = 0;
+  for (double target : times) {
+    if (target > t) {
+      ode::integrate_adaptive(stepper, system, y, t, target, std::max(1e-12, 1e-6 * (target - t)));
+      t = target;
+    }
+    out.push_back(std::max(value(y), 0.0));
+  }
+  return out;
+}
+
 class Dopri5Solver final : public TemperatureSolver {
  public:
   explicit Dopri5Solver(double rtol) : rtol_(rtol) {}
@@ -24,21 +41,11 @@ class Dopri5Solver final : public TemperatureSolver {
                             const std::vector<double>& times) const override {
     check_inputs(m, T0);
     using State = std::array<double, 1>;
-    State y{T0};
     auto stepper = ode::make_controlled(absolute_tolerance(m, T0, rtol_), rtol_,
                                         ode::runge_kutta_dopri5<State>());
-    std::vector<double> out;
-    double t = 0;
-    for (double target : times) {
-      if (target > t) {
-        ode::integrate_adaptive(
-            stepper, [&m](const State& x, State& dx, double) { dx[0] = m.rhs(x[0]); }, y, t, target,
-            std::max(1e-12, 1e-6 * (target - t)));
-        t = target;
-      }
-      out.push_back(std::max(y[0], 0.0));
-    }
-    return out;
+    auto rhs = [&m](const State& x, State& dx, double) { dx[0] = m.rhs(x[0]); };
+    return integrate_over_times(stepper, rhs, State{T0}, times,
+                                [](const State& x) { return x[0]; });
   }
 
  private:
@@ -63,17 +70,7 @@ class Rosenbrock4Solver final : public TemperatureSolver {
                                  });
     auto stepper =
         ode::make_controlled(absolute_tolerance(m, T0, rtol_), rtol_, ode::rosenbrock4<double>());
-    std::vector<double> out;
-    double t = 0;
-    for (double target : times) {
-      if (target > t) {
-        ode::integrate_adaptive(stepper, system, y, t, target,
-                                std::max(1e-12, 1e-6 * (target - t)));
-        t = target;
-      }
-      out.push_back(std::max(y(0), 0.0));
-    }
-    return out;
+    return integrate_over_times(stepper, system, y, times, [](const Vector& x) { return x(0); });
   }
 
  private:

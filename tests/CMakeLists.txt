@@ -3,33 +3,40 @@ include(GoogleTest)
 add_library(granular_test_support INTERFACE)
 target_include_directories(granular_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
-# One executable per test file; LABEL picks the tier (unit: < 1 s each, integration: seconds,
-# long and validation: minutes, run with `ctest -L long` / `ctest -L validation`).
-function(granular_test name label)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE ${GRANULAR_TEST_LIBS} granular_test_support GTest::gtest_main)
+# One executable per test file; LABEL picks the tier: unit (each < 1 s), integration (seconds),
+# regression (the quick campaign), long and validation (minutes to hours; not in CI).
+function(granular_test name label source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE granular_md granular_test_support GTest::gtest_main)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-set(GRANULAR_TEST_LIBS granular_md)
+granular_test(test_scene unit unit/test_scene.cpp)
 granular_test(test_shell_force unit unit/test_shell_force.cpp)
 granular_test(test_heating unit unit/test_heating.cpp)
+granular_test(test_md_hard_cases unit unit/test_md_hard_cases.cpp)
+granular_test(test_cooling_ode unit unit/test_cooling_ode.cpp)
+granular_test(test_sonine_estimator unit unit/test_sonine_estimator.cpp)
+
+# The sanitizer preset builds the unit tier only (GRANULAR_UNIT_TESTS_ONLY), to keep CI short.
+if(GRANULAR_UNIT_TESTS_ONLY)
+  return()
+endif()
+
 granular_test(test_md_conservation integration integration/test_md_conservation.cpp)
 granular_test(test_md_initial_state integration integration/test_md_initial_state.cpp)
-granular_test(test_scene unit unit/test_scene.cpp)
 granular_test(test_md_reproducibility integration integration/test_md_reproducibility.cpp)
+granular_test(test_dry_friction_sde integration integration/test_dry_friction_sde.cpp)
+granular_test(test_dsmc integration integration/test_dsmc.cpp)
+granular_test(test_binary_collision integration integration/test_binary_collision.cpp)
+granular_test(test_dense_packings long long/test_dense_packings.cpp)
+
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:granular>)
 set_tests_properties(cli.end_to_end PROPERTIES LABELS integration TIMEOUT 300)
-granular_test(test_md_hard_cases unit unit/test_md_hard_cases.cpp)
-set(GRANULAR_TEST_LIBS granular_kinetic)
-granular_test(test_cooling_ode unit unit/test_cooling_ode.cpp)
-set(GRANULAR_TEST_LIBS granular_md)
-set(GRANULAR_TEST_LIBS granular_kinetic)
-granular_test(test_dry_friction_sde integration integration/test_dry_friction_sde.cpp)
-set(GRANULAR_TEST_LIBS granular_md)
-set(GRANULAR_TEST_LIBS granular_kinetic)
-granular_test(test_dsmc integration integration/test_dsmc.cpp)
-set(GRANULAR_TEST_LIBS granular_md)
+
+# The scene parser under libFuzzer: a fixed-seed 20 s pass (longer: tests/fuzz/run_fuzzer.sh 3600).
+add_test(NAME fuzz.scene_parser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh 20 ${CMAKE_BINARY_DIR}/fuzz)
+set_tests_properties(fuzz.scene_parser PROPERTIES LABELS integration TIMEOUT 300)
 
 # The scientific regression: the quick campaign (frozen seeds, golden early rows, statistical
 # laws), from a clean directory every time. `ctest -L regression`.
@@ -37,18 +44,7 @@ add_test(NAME regression.quick_campaign
   COMMAND bash -c "rm -rf quick_campaign && $<TARGET_FILE:granular> campaign ${PROJECT_SOURCE_DIR}/data/campaigns/quick.toml -o quick_campaign --jobs 2")
 set_tests_properties(regression.quick_campaign PROPERTIES LABELS regression TIMEOUT 900)
 
-# The scene parser under libFuzzer for a fixed 20 s (longer: tests/fuzz/run_fuzzer.sh 3600).
-add_test(NAME fuzz.scene_parser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh 20 ${CMAKE_BINARY_DIR}/fuzz)
-set_tests_properties(fuzz.scene_parser PROPERTIES LABELS integration TIMEOUT 300)
-set(GRANULAR_TEST_LIBS granular_kinetic)
-granular_test(test_sonine_estimator unit unit/test_sonine_estimator.cpp)
-set(GRANULAR_TEST_LIBS granular_md)
-granular_test(test_dense_packings long long/test_dense_packings.cpp)
-
 # Longer validation campaigns (not run by CI): ctest -L validation.
 add_test(NAME validation.medium_campaign
   COMMAND $<TARGET_FILE:granular> campaign ${PROJECT_SOURCE_DIR}/data/campaigns/medium.toml -o medium_campaign --jobs 2)
 set_tests_properties(validation.medium_campaign PROPERTIES LABELS validation TIMEOUT 7200)
-set(GRANULAR_TEST_LIBS granular_kinetic)
-granular_test(test_binary_collision integration integration/test_binary_collision.cpp)
-set(GRANULAR_TEST_LIBS granular_md)
