@@ -6,6 +6,7 @@
 
 #include "atomic_file.hpp"
 #include "cli_helpers.hpp"
+#include "collision_map.hpp"
 #include "commands.hpp"
 #include "dsmc.hpp"
 #include "exit_codes.hpp"
@@ -86,18 +87,47 @@ Command add_dsmc_command(CLI::App& cli) {
   auto* cmd = cli.add_subcommand(
       "dsmc", "DSMC of inelastic hard spheres for the scene (e = sqrt(1 - mu) by default)");
   struct Options {
-    std::string scene, out, sweep;
+    std::string scene, out, sweep, rule = "ihs";
   };
   auto opt = std::make_shared<Options>();
   cmd->add_option("scene", opt->scene, "scene file (default: the embedded default scene)");
   cmd->add_option("--sweep-e", opt->sweep,
                   "restitution values: a,b,c or lo:hi:n (log-spaced), each in (0, 1)");
+  cmd->add_option("--rule", opt->rule,
+                  "ihs: inelastic hard spheres at e; frictional: the exact binary frictional "
+                  "collision (tabulated)")
+      ->check(CLI::IsMember({"ihs", "frictional"}));
   cmd->add_option("-o,--output", opt->out, "output directory (default: runs/<scene>-dsmc)");
   return [opt]() -> int {
     const scene::Scene s = scene_or_default(opt->scene);
     kinetic::DsmcParams p = params_of(s);
     const std::string dir =
         opt->out.empty() ? "runs/" + scene_stem(opt->scene) + "-dsmc" : opt->out;
+    if (opt->rule == "frictional") {
+      if (!opt->sweep.empty()) throw std::invalid_argument("--sweep-e goes with --rule ihs");
+      prepare_output_directory(dir, "summary.json");
+      const kinetic::FrictionalPair pair{s.potential.V0, s.potential.R1, s.potential.R2,
+                                         s.friction ? s.friction->mu : 0.0};
+      const kinetic::CollisionMap map(pair);
+      const double map_error = map.interpolation_error(200, 1);
+      const auto r = kinetic::run_dsmc(p, map);
+      write_run(dir, p, r);
+      nlohmann::json j = summary_of(p, r);
+      j["rule"] = "frictional (exact binary collision, tabulated 48 x 48 in log w and b)";
+      j.erase("restitution");
+      j["map_build_seconds"] = map.build_seconds();
+      j["map_interpolation_error"] = map_error;
+      io::write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
+      fmt::print(
+          "frictional gas, mu = {:g}: a2 = {:.6f} +- {:.6f}, a3 = {:.6f} +- {:.6f}, T_s = {:.6g}\n",
+          pair.mu, r.a2.value, r.a2.error, r.a3.value, r.a3.error, r.temperature.value);
+      fmt::print(
+          "map: {:.2f} s, interpolation error {:.2g}; encounter rate {:.6g} (Enskog at R2 {:.6g}); "
+          "energy loss {:.6g} (binary k: {:.6g}); {:.3g} collisions/s -> {}\n",
+          map.build_seconds(), map_error, r.collision_rate, r.enskog_rate, r.energy_loss_rate,
+          r.predicted_loss_rate, r.collisions / r.wall_seconds, dir);
+      return kOk;
+    }
     if (opt->sweep.empty()) {
       prepare_output_directory(dir, "summary.json");
       const auto r = kinetic::run_dsmc(p, {p.restitution});

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "binary_collision.hpp"
+#include "collision_map.hpp"
 #include "rng.hpp"
 
 namespace granular::kinetic {
@@ -77,6 +79,62 @@ double collide(const InelasticHardSpheres& rule, Vec& vi, Vec& vj, const Vec& g,
   return 0.25 * (1.0 - rule.e * rule.e) * gn * gn;  // reduced mass 1/2
 }
 
+// The frictional grains' true collision from the tabulated map: b with pdf ~ b on [0, R2), a
+// uniform azimuth for the impact direction e_b (perpendicular to g), and g' = w (c_par g/w +
+// c_perp e_b); the centre-of-mass velocity is untouched, so momentum is conserved exactly.
+double collide(const CollisionMap& map, Vec& vi, Vec& vj, const Vec& g, double gabs,
+               SequentialRng& rng) {
+  const double b = map.pair().R2 * std::sqrt(rng.uniform());
+  const Vec u = {g[0] / gabs, g[1] / gabs, g[2] / gabs};
+  // An orthonormal pair (e1, e2) perpendicular to u, then e_b at a uniform azimuth.
+  const Vec a = std::abs(u[0]) < 0.9 ? Vec{1, 0, 0} : Vec{0, 1, 0};
+  Vec e1 = {a[1] * u[2] - a[2] * u[1], a[2] * u[0] - a[0] * u[2], a[0] * u[1] - a[1] * u[0]};
+  const double n1 = std::sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+  for (double& c : e1) c /= n1;
+  const Vec e2 = {u[1] * e1[2] - u[2] * e1[1], u[2] * e1[0] - u[0] * e1[2],
+                  u[0] * e1[1] - u[1] * e1[0]};
+  const double phi = 2.0 * std::numbers::pi * rng.uniform(), cp = std::cos(phi), sp = std::sin(phi);
+  const auto c = map.exit_fractions(gabs, b);
+  Vec g_new;
+  for (int k = 0; k < 3; ++k) g_new[k] = gabs * (c[0] * u[k] + c[1] * (cp * e1[k] + sp * e2[k]));
+  double lost = 0.25 * gabs * gabs;
+  for (int k = 0; k < 3; ++k) {
+    const double centre = 0.5 * (vi[k] + vj[k]);
+    vi[k] = centre + 0.5 * g_new[k];
+    vj[k] = centre - 0.5 * g_new[k];
+    lost -= 0.25 * g_new[k] * g_new[k];
+  }
+  return lost;
+}
+
+// What depends on the rule besides the collision itself.
+double collision_diameter(const DsmcParams& p, const InelasticHardSpheres&) {
+  return p.sigma;
+}
+double collision_diameter(const DsmcParams&, const CollisionMap& map) {
+  return map.pair().R2;
+}
+
+double steady_temperature_estimate(const DsmcParams& p, const InelasticHardSpheres&) {
+  return predicted_steady_temperature(p);
+}
+double steady_temperature_estimate(const DsmcParams& p, const CollisionMap& map) {
+  if (p.heating == DsmcHeating::kNone) return p.temperature;
+  const double k =
+      binary_cooling_constant(map.pair(), p.density, 1.0, 1.0);  // k(T) varies ~3%/decade
+  return std::pow(p.xi * p.xi * (p.particles - 1.0) / p.particles / k, 2.0 / 3.0);
+}
+
+// Predicted collisional energy loss per particle and unit time at temperature T.
+double loss_rate_theory(const DsmcParams&, const InelasticHardSpheres& rule, double T, double a2,
+                        double rate) {
+  return 1.5 * (1 - rule.e * rule.e) / 3.0 * rate * (1 + 3 * a2 / 16) * T;
+}
+double loss_rate_theory(const DsmcParams& p, const CollisionMap& map, double T, double, double) {
+  return 1.5 * binary_cooling_constant(map.pair(), p.density, 1.0, T) *
+         std::pow(T, 1.5);  // Maxwellian average
+}
+
 }  // namespace
 
 double predicted_steady_temperature(const DsmcParams& p) {
@@ -89,27 +147,25 @@ double predicted_steady_temperature(const DsmcParams& p) {
   return std::pow(heating / k, 2.0 / 3.0);
 }
 
-DsmcResult run_dsmc(const DsmcParams& p, const InelasticHardSpheres& rule) {
+template <class Rule>
+DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   require(p.particles >= 2, "[dsmc] particles = " + std::to_string(p.particles) + ": must be >= 2");
-  require(p.restitution >= 0 && p.restitution <= 1,
-          "restitution e = " + std::to_string(p.restitution) + ": must be in [0, 1]");
   require(p.density > 0 && p.sigma > 0 && p.temperature > 0,
           "density, sigma and temperature must be > 0");
   require(p.dt > 0 && p.sample_every >= p.dt && p.time > p.burn_in,
           "[dsmc] needs 0 < dt <= sample_every and burn_in < time");
   const bool heated = p.heating != DsmcHeating::kNone;
   require(!heated || p.xi > 0, "white-noise DSMC needs xi > 0 ([heating] xi)");
-  require(!heated || p.restitution < 1,
-          "white noise with e = 1 has no steady state: T grows without bound");
 
   const auto start = std::chrono::steady_clock::now();
   const std::size_t N = static_cast<std::size_t>(p.particles);
-  const double Ts = predicted_steady_temperature(p);
+  const double Ts = steady_temperature_estimate(p, rule);
+  const double sigma = collision_diameter(p, rule);
   DsmcResult out;
-  out.mean_free_time = 1.0 / enskog_dilute(p.density, p.sigma, Ts);
+  out.mean_free_time = 1.0 / enskog_dilute(p.density, sigma, Ts);
   const double dt = p.dt * out.mean_free_time;
   const double volume = static_cast<double>(N) / p.density;
-  const double cross_section = std::numbers::pi * p.sigma * p.sigma;
+  const double cross_section = std::numbers::pi * sigma * sigma;
 
   SequentialRng rng(p.seed, Stream::kDsmcCollisions);
   SequentialRng noise_rng(p.seed, Stream::kDsmcNoise);
@@ -235,11 +291,9 @@ DsmcResult run_dsmc(const DsmcParams& p, const InelasticHardSpheres& rule) {
   const double T = out.temperature.value;
   out.collision_rate =
       2.0 * static_cast<double>(collisions_after_burn) / (static_cast<double>(N) * time_after_burn);
-  out.enskog_rate = enskog_dilute(p.density, p.sigma, T) * (N - 1.0) / N;
+  out.enskog_rate = enskog_dilute(p.density, sigma, T) * (N - 1.0) / N;
   out.energy_loss_rate = lost_after_burn / (static_cast<double>(N) * time_after_burn);
-  const double zeta =
-      (1 - p.restitution * p.restitution) / 3.0 * out.enskog_rate * (1 + 3 * out.a2.value / 16);
-  out.predicted_loss_rate = 1.5 * zeta * T;
+  out.predicted_loss_rate = loss_rate_theory(p, rule, T, out.a2.value, out.enskog_rate);
   for (int k = 0; k < kBins; ++k) {
     out.vdf_centres.push_back(-kCMax + (k + 0.5) * 2 * kCMax / kBins);
     out.vdf_density.push_back(counts[static_cast<std::size_t>(k)] / (counted * 2 * kCMax / kBins));
@@ -247,6 +301,18 @@ DsmcResult run_dsmc(const DsmcParams& p, const InelasticHardSpheres& rule) {
   out.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+DsmcResult run_dsmc(const DsmcParams& p, const InelasticHardSpheres& rule) {
+  require(rule.e >= 0 && rule.e <= 1,
+          "restitution e = " + std::to_string(rule.e) + ": must be in [0, 1]");
+  require(p.heating == DsmcHeating::kNone || rule.e < 1,
+          "white noise with e = 1 has no steady state: T grows without bound");
+  return run_loop(p, rule);
+}
+
+DsmcResult run_dsmc(const DsmcParams& p, const CollisionMap& map) {
+  return run_loop(p, map);
 }
 
 double collide_pair(const InelasticHardSpheres& rule, Vec& vi, Vec& vj, std::uint64_t seed) {

@@ -66,6 +66,13 @@ struct InelasticHardSpheres {
 
 DsmcResult run_dsmc(const DsmcParams& p, const InelasticHardSpheres& rule);
 
+// The frictional gas itself: every collision is the exact binary frictional collision, from the
+// tabulated map (cross-section pi R2^2, acceptance g / g_max, impact parameter b ~ b db). The
+// mean free time and the collision rate then refer to the diameter R2; the predicted loss rate is
+// (3/2) k(T) T^{3/2} with the binary k at chi = 1. p.restitution and p.sigma are not used.
+class CollisionMap;
+DsmcResult run_dsmc(const DsmcParams& p, const CollisionMap& map);
+
 // One binary collision of the rule (exposed for tests): updates vi, vj; returns the energy lost.
 double collide_pair(const InelasticHardSpheres& rule, std::array<double, 3>& vi,
                     std::array<double, 3>& vj, std::uint64_t seed);

@@ -29,6 +29,7 @@ granular_test(test_md_reproducibility integration integration/test_md_reproducib
 granular_test(test_dry_friction_sde integration integration/test_dry_friction_sde.cpp)
 granular_test(test_dsmc integration integration/test_dsmc.cpp)
 granular_test(test_binary_collision integration integration/test_binary_collision.cpp)
+granular_test(test_frictional_dsmc integration integration/test_frictional_dsmc.cpp)
 granular_test(test_dense_packings long long/test_dense_packings.cpp)
 
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:granular>)
