@@ -51,6 +51,12 @@ mkdir foreign && echo keep > foreign/notes.txt
 expect_exit 4 "a foreign output directory is refused" -- "$granular" run scene.toml -o foreign
 check "the foreign directory is untouched" test "$(ls foreign)" = notes.txt
 expect_exit 2 "an unknown option is rejected" -- "$granular" run scene.toml --thread 2
+# An output path that cannot be created (as root, permissions do not stop us: a path through a
+# regular file does): exit 4, a message naming the path, nothing else written.
+echo data > plain_file
+expect_exit 4 "an uncreatable output directory is a clear i/o error" -- "$granular" run scene.toml -o plain_file/run
+check "the i/o message names the path" grep -q "plain_file/run" err.txt
+check "the file in the way is untouched" test "$(cat plain_file)" = data
 
 # Reference: an uninterrupted run.
 expect_exit 0 "the reference run completes" -- "$granular" run scene.toml -o straight --threads 2
