@@ -25,15 +25,6 @@ inline double to_unit(std::uint64_t bits) {
   return static_cast<double>(bits >> 11) * 0x1.0p-53;
 }
 
-// Four uniform doubles in [0, 1) for counter (a, b).
-inline Philox::ctr_type philox_block(std::uint64_t seed, Stream stream, std::uint64_t a,
-                                     std::uint64_t b) {
-  Philox rng;
-  const Philox::key_type key = {{seed, static_cast<std::uint64_t>(stream)}};
-  const Philox::ctr_type counter = {{a, b, 0, 0}};
-  return rng(counter, key);
-}
-
 // The MD kicks: Philox4x32-10 (same 10 rounds, about 15% cheaper per block here than 4x64)
 // keyed by (seed low/high words, stream) with counter (step low/high, tag low/high). A kick needs
 // three uniforms, and 32 bits each resolve u - 1/2 far below anything physical.

@@ -127,22 +127,4 @@ void NeighborList::fill(const Particles& p, const Box& box) {
   ++builds_;
 }
 
-bool NeighborList::needs_rebuild(const Particles& p, const Box& box) const {
-  if (x0_.size() != p.size()) return true;
-  const double limit2 = 0.25 * skin_ * skin_;
-  bool moved = false;
-#pragma omp parallel for schedule(static) reduction(|| : moved)
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double dx = box.minimum_image(p.x[i] - x0_[i]);
-    const double dy = box.minimum_image(p.y[i] - y0_[i]);
-    const double dz = box.minimum_image(p.z[i] - z0_[i]);
-    if (dx * dx + dy * dy + dz * dz > limit2) moved = true;
-  }
-  return moved;
-}
-
-std::size_t NeighborList::total_pairs() const {
-  return list_.size() / 2;
-}
-
 }  // namespace granular::md

@@ -22,7 +22,6 @@ class NeighborList {
   void rebuild(Particles& p, const Box& box);
   // Builds from the current order without sorting (used when restoring a saved list).
   void build_in_place(const Particles& p, const Box& box);
-  bool needs_rebuild(const Particles& p, const Box& box) const;
   // Squared displacement beyond which a rebuild is due ((skin/2)^2); the engine fuses this test
   // into its drift loop and calls rebuild() itself.
   double trigger_distance2() const { return 0.25 * skin_ * skin_; }
@@ -43,7 +42,6 @@ class NeighborList {
   }
   std::int64_t builds() const { return builds_; }
   double list_range() const { return list_range_; }
-  std::size_t total_pairs() const;
 
  private:
   struct CellGrid {
