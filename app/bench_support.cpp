@@ -69,11 +69,7 @@ double peak_rss_bytes() {
 md::Particles melted_fluid(std::size_t n, double phi, std::uint64_t seed, int melt_steps,
                            md::Box& box) {
   box = md::Box(std::cbrt(static_cast<double>(n) * M_PI / 6.0 / phi));
-  md::Particles p = md::fcc_lattice(n, box, seed);
-  md::assign_equal_speeds(p, 1.0, seed);
-  md::Engine melt(std::move(p), box, md::Physics{});
-  melt.run_steps(melt_steps);
-  return melt.particles();
+  return md::relaxed_lattice(n, box, 1.0, seed, md::Physics{}, melt_steps);
 }
 
 }  // namespace granular::app

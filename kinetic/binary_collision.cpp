@@ -1,4 +1,5 @@
 #include "binary_collision.hpp"
+#include "gsl_handles.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,13 +14,6 @@
 
 namespace granular::kinetic {
 namespace {
-
-struct DriverFree {
-  void operator()(gsl_odeiv2_driver* d) const { gsl_odeiv2_driver_free(d); }
-};
-struct WorkspaceFree {
-  void operator()(gsl_integration_workspace* w) const { gsl_integration_workspace_free(w); }
-};
 
 struct Motion {
   FrictionalPair pair;
@@ -54,7 +48,7 @@ int relative_motion(double, const double s[], double ds[], void* params) {
 
 template <class F>
 double integrate(F f, double lo, double hi, double rtol) {
-  std::unique_ptr<gsl_integration_workspace, WorkspaceFree> w(gsl_integration_workspace_alloc(200));
+  IntegrationWorkspaceHandle w(gsl_integration_workspace_alloc(200));
   gsl_function fn{[](double x, void* p) { return (*static_cast<F*>(p))(x); }, &f};
   double result = 0, error = 0;
   gsl_integration_qags(&fn, lo, hi, 0, rtol, 200, w.get(), &result, &error);
@@ -75,8 +69,8 @@ CollisionOutcome collide_exactly(const FrictionalPair& pair, double w, double b,
   // Absolute tolerance rtol * min(1, w): a component that starts at 0 (g_y) would otherwise get a
   // zero error allowance and the step would collapse.
   const double scale = (pair.R2 - pair.R1) / w;  // time to cross the shell's width
-  std::unique_ptr<gsl_odeiv2_driver, DriverFree> driver(gsl_odeiv2_driver_alloc_y_new(
-      &system, gsl_odeiv2_step_rk8pd, 1e-3 * scale, rtol * std::min(1.0, w), rtol));
+  OdeDriverHandle driver(gsl_odeiv2_driver_alloc_y_new(&system, gsl_odeiv2_step_rk8pd, 1e-3 * scale,
+                                                       rtol * std::min(1.0, w), rtol));
   gsl_odeiv2_driver_set_nmax(driver.get(), 1'000'000);
   CollisionOutcome out;
   out.closest_approach = pair.R2;

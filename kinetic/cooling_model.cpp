@@ -9,32 +9,20 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_roots.h>
 
+#include "gsl_handles.hpp"
+
 namespace granular::kinetic {
 namespace {
 
 const double kSqrt3 = std::sqrt(3.0);
-
-// Owns a GSL root solver.
-class RootSolver {
- public:
-  RootSolver() : s_(gsl_root_fsolver_alloc(gsl_root_fsolver_brent)) {
-    if (!s_) throw std::bad_alloc();
-  }
-  ~RootSolver() { gsl_root_fsolver_free(s_); }
-  RootSolver(const RootSolver&) = delete;
-  RootSolver& operator=(const RootSolver&) = delete;
-  gsl_root_fsolver* get() const { return s_; }
-
- private:
-  gsl_root_fsolver* s_;
-};
 
 // Brent's method on f over [lo, hi] with f(lo), f(hi) of opposite sign, to absolute tolerance
 // `tol` in x.
 template <class F>
 double bracketed_root(F f, double lo, double hi, double tol) {
   gsl_set_error_handler_off();
-  RootSolver solver;
+  const RootSolverHandle solver(gsl_root_fsolver_alloc(gsl_root_fsolver_brent));
+  if (!solver) throw std::bad_alloc();
   gsl_function fn{[](double x, void* p) { return (*static_cast<F*>(p))(x); }, &f};
   if (gsl_root_fsolver_set(solver.get(), &fn, lo, hi) != GSL_SUCCESS)
     throw std::runtime_error("closed form: root not bracketed");

@@ -29,19 +29,10 @@ Particles initial_particles(const scene::Scene& s, const Box& box, double& relax
   const auto n = static_cast<std::size_t>(s.system.particles);
   if (s.init.from)  // a user's state is taken as it is: no relaxation
     return io::parse_xyz(io::read_file(*s.init.from), *s.init.from, box, n);
-  Particles p = fcc_lattice(n, box, s.system.seed);
-  assign_equal_speeds(p, s.init.temperature, s.system.seed);
   const auto start = Clock::now();
-  Physics elastic = physics_of(s);
-  elastic.mu.reset();
-  elastic.xi.reset();
-  Engine relax(std::move(p), box, elastic);
-  relax.run_steps(std::llround(s.init.relax_time / s.run.dt));
+  Particles relaxed = relaxed_lattice(n, box, s.init.temperature, s.system.seed, physics_of(s),
+                                      std::llround(s.init.relax_time / s.run.dt));
   relax_wall = seconds_since(start);
-  Particles relaxed = relax.particles();
-  std::fill(relaxed.ix.begin(), relaxed.ix.end(), 0);  // t = 0 of the production run
-  std::fill(relaxed.iy.begin(), relaxed.iy.end(), 0);
-  std::fill(relaxed.iz.begin(), relaxed.iz.end(), 0);
   return relaxed;
 }
 
@@ -77,13 +68,13 @@ void Simulation::write_outputs() const {
 void Simulation::write_checkpoint() const {
   std::ostringstream out;
   out.write(kCheckpointMagic, sizeof kCheckpointMagic);
-  const Engine::Saved saved = engine_->save();
+  Engine::Saved saved = engine_->save();
   write_pod(out, saved.step);
   write_pod(out, saved.heating_work_total);
   write_pod(out, saved.random_draws);
   write_pod(out, relax_wall_seconds_);
   write_pod(out, production_wall_seconds_);
-  Particles p = saved.particles;
+  Particles& p = saved.particles;
   write_pod(out, static_cast<std::uint64_t>(p.size()));
   for (auto* a : p.real_arrays()) write_doubles(out, *a);
   for (auto* a : p.image_arrays()) {

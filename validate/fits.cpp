@@ -1,5 +1,7 @@
 #include "fits.hpp"
 
+#include "gsl_handles.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -11,13 +13,6 @@
 
 namespace granular::validate {
 namespace {
-
-struct WorkspaceFree {
-  void operator()(gsl_multifit_nlinear_workspace* w) const { gsl_multifit_nlinear_free(w); }
-};
-struct MatrixFree {
-  void operator()(gsl_matrix* m) const { gsl_matrix_free(m); }
-};
 
 struct HaffData {
   const std::vector<double>* t;
@@ -63,7 +58,7 @@ HaffFit fit_haff(const std::vector<double>& t, const std::vector<double>& T_rati
   if (n < 4) throw std::invalid_argument("Haff fit needs at least 4 points");
   HaffData data{&t, &T_ratio};
   gsl_multifit_nlinear_parameters params = gsl_multifit_nlinear_default_parameters();
-  std::unique_ptr<gsl_multifit_nlinear_workspace, WorkspaceFree> w(
+  kinetic::NonlinearFitHandle w(
       gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, n, 2));
   gsl_multifit_nlinear_fdf fdf{};
   fdf.f = haff_residual;
@@ -78,7 +73,7 @@ HaffFit fit_haff(const std::vector<double>& t, const std::vector<double>& T_rati
   gsl_multifit_nlinear_init(&x0.vector, &fdf, w.get());
   int info = 0;
   gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 1e-12, nullptr, nullptr, &info, w.get());
-  std::unique_ptr<gsl_matrix, MatrixFree> covar(gsl_matrix_alloc(2, 2));
+  kinetic::MatrixHandle covar(gsl_matrix_alloc(2, 2));
   gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w.get()), 0.0, covar.get());
   double chi = 0;
   gsl_blas_ddot(gsl_multifit_nlinear_residual(w.get()), gsl_multifit_nlinear_residual(w.get()),

@@ -33,18 +33,14 @@ std::unique_ptr<PairForce> make_pair_force(const Physics& physics) {
 }
 
 Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first_step)
-    : particles_(std::move(particles)),
-      box_(box),
-      physics_(physics),
-      list_(physics.shell.R2, physics.skin),
-      force_(make_pair_force(physics)),
-      step_(first_step) {
-  if (physics_.xi && *physics_.xi > 0.0) heating_.emplace(*physics_.xi, physics_.dt, physics_.seed);
-  if (physics_.mu && *physics_.mu > 0.0) particles_.enable_friction_forces();
+    : Engine(NoSetup{}, std::move(particles), box, physics) {
+  step_ = first_step;
   list_.rebuild(particles_, box_);
   compute_forces();
 }
 
+// Builds what the physics names (heating, friction-force arrays, kept if the particles carry
+// them: a restore fills them) but neither the list nor the forces.
 Engine::Engine(NoSetup, Particles particles, Box box, Physics physics)
     : particles_(std::move(particles)),
       box_(box),

@@ -6,6 +6,7 @@
 #include <numeric>
 #include <vector>
 
+#include "engine.hpp"
 #include "rng.hpp"
 
 namespace granular::md {
@@ -59,6 +60,21 @@ void assign_equal_speeds(Particles& p, double temperature, std::uint64_t seed) {
     const double scale = std::sqrt(static_cast<double>(n) / static_cast<double>(n - 1));
     for (std::size_t i = 0; i + 1 < n; ++i) p.vx[i] *= scale, p.vy[i] *= scale, p.vz[i] *= scale;
   }
+}
+
+Particles relaxed_lattice(std::size_t n, const Box& box, double temperature, std::uint64_t seed,
+                          Physics physics, std::int64_t steps) {
+  Particles p = fcc_lattice(n, box, seed);
+  assign_equal_speeds(p, temperature, seed);
+  physics.mu.reset();
+  physics.xi.reset();
+  Engine relax(std::move(p), box, physics);
+  relax.run_steps(steps);
+  Particles relaxed = relax.particles();
+  std::fill(relaxed.ix.begin(), relaxed.ix.end(), 0);
+  std::fill(relaxed.iy.begin(), relaxed.iy.end(), 0);
+  std::fill(relaxed.iz.begin(), relaxed.iz.end(), 0);
+  return relaxed;
 }
 
 }  // namespace granular::md

@@ -22,4 +22,10 @@ Particles fcc_lattice(std::size_t n, const Box& box, std::uint64_t seed);
 // mean of the others, which keeps sum v = 0 exactly; T is then rescaled to the target).
 void assign_equal_speeds(Particles& p, double temperature, std::uint64_t seed);
 
+struct Physics;
+// The whole protocol: fcc lattice, equal speeds at T, then `steps` steps of `physics` with its
+// friction and heating removed (elastic, noise-free); image counters restart at zero.
+Particles relaxed_lattice(std::size_t n, const Box& box, double temperature, std::uint64_t seed,
+                          Physics physics, std::int64_t steps);
+
 }  // namespace granular::md

@@ -9,6 +9,7 @@
 
 #include "binary_collision.hpp"
 #include "enskog.hpp"
+#include "gsl_handles.hpp"
 
 using namespace granular::kinetic;
 
@@ -34,11 +35,10 @@ double deflection_integral(const FrictionalPair& p, double w, double b) {
   }
   const double r_min = hi;
   auto f = [&](double r) { return b / (r * r * std::sqrt(std::max(radicand(r), 1e-300))); };
-  gsl_integration_workspace* ws = gsl_integration_workspace_alloc(1000);
+  const IntegrationWorkspaceHandle ws(gsl_integration_workspace_alloc(1000));
   gsl_function fn{[](double x, void* q) { return (*static_cast<decltype(f)*>(q))(x); }, &f};
   double inner = 0, err = 0;
-  gsl_integration_qags(&fn, r_min, p.R2, 0, 1e-10, 1000, ws, &inner, &err);
-  gsl_integration_workspace_free(ws);
+  gsl_integration_qags(&fn, r_min, p.R2, 0, 1e-10, 1000, ws.get(), &inner, &err);
   return std::numbers::pi - 2 * (std::asin(b / p.R2) + inner);
 }
 

@@ -45,13 +45,9 @@ inline md::Particles random_gas(std::size_t n, const md::Box& box, double min_di
 inline md::Particles relaxed_fluid(std::size_t n, double phi, double T, double relax_time,
                                    std::uint64_t seed, md::Box& box) {
   box = md::Box(std::cbrt(static_cast<double>(n) * M_PI / 6.0 / phi));
-  md::Particles p = md::fcc_lattice(n, box, seed);
-  md::assign_equal_speeds(p, T, seed);
   md::Physics elastic;
   elastic.seed = seed;
-  md::Engine relax(std::move(p), box, elastic);
-  relax.run_steps(std::llround(relax_time / elastic.dt));
-  return relax.particles();
+  return md::relaxed_lattice(n, box, T, seed, elastic, std::llround(relax_time / elastic.dt));
 }
 
 inline double total_energy(const md::Engine& e) {
