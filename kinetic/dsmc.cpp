@@ -6,9 +6,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "batched_rng.hpp"
 #include "binary_collision.hpp"
 #include "collision_map.hpp"
-#include "rng.hpp"
 
 namespace granular::kinetic {
 namespace {
@@ -23,67 +23,90 @@ double enskog_dilute(double n, double sigma, double T) {
   return 4.0 * std::sqrt(std::numbers::pi) * n * sigma * sigma * std::sqrt(T);
 }
 
-// The gas: velocities plus, for lazily applied Gaussian noise, the step up to which each
-// particle's noise has been applied.
-struct Gas {
-  std::vector<Vec> v;
-  std::vector<std::int64_t> noise_step;
-  double noise_per_step = 0;  // xi^2 dt: the variance of one step's kick per component
+// The gas: one 32-byte record per molecule (velocity, and the step up to which its noise has
+// been applied), so that a candidate touches one cache line per molecule.
+struct Molecule {
+  Vec v;
+  std::int64_t noise_step = 0;
+};
 
-  // Applies particle i's pending noise up to `step`: the sum of (step - last) independent
+struct Gas {
+  std::vector<Molecule> m;
+  double noise_per_step = 0;    // xi^2 dt: the variance of one step's kick per component
+  std::vector<double> kick_sd;  // sqrt(k xi^2 dt) for the common small k: no square root there
+
+  void set_noise(double variance_per_step) {
+    noise_per_step = variance_per_step;
+    kick_sd.resize(1024);
+    for (std::size_t k = 0; k < kick_sd.size(); ++k)
+      kick_sd[k] = std::sqrt(noise_per_step * static_cast<double>(k));
+  }
+
+  // Applies a molecule's pending noise up to `step`: the sum of (step - last) independent
   // Gaussian kicks is one Gaussian of variance (step - last) xi^2 dt. Collisions and every
   // observable depend on velocity differences only, so the paper's removal of the mean kick
   // (a common shift of all velocities) is implicit: temperatures and moments are measured
   // relative to the mean, which keeps the (N-1)/N heating factor exactly.
-  void catch_up(std::size_t i, std::int64_t step, SequentialRng& rng) {
-    const std::int64_t pending = step - noise_step[i];
+  void catch_up(Molecule& a, std::int64_t step, BatchedRng& rng) const {
+    const std::int64_t pending = step - a.noise_step;
     if (pending <= 0) return;
-    const double s = std::sqrt(noise_per_step * static_cast<double>(pending));
-    for (double& c : v[i]) c += s * rng.normal();
-    noise_step[i] = step;
+    const double s = pending < static_cast<std::int64_t>(kick_sd.size())
+                         ? kick_sd[static_cast<std::size_t>(pending)]
+                         : std::sqrt(noise_per_step * static_cast<double>(pending));
+    for (double& c : a.v) c += s * rng.normal();
+    a.noise_step = step;
   }
 };
 
-VelocityMoments relative_moments(const std::vector<Vec>& v, Vec& mean) {
+VelocityMoments relative_moments(const std::vector<Molecule>& gas, Vec& mean) {
   mean = {0, 0, 0};
-  for (const Vec& u : v)
-    for (int a = 0; a < 3; ++a) mean[a] += u[a];
-  for (double& m : mean) m /= static_cast<double>(v.size());
+  for (const Molecule& u : gas)
+    for (int a = 0; a < 3; ++a) mean[a] += u.v[a];
+  for (double& m : mean) m /= static_cast<double>(gas.size());
   VelocityMoments m;
-  for (const Vec& u : v) {
-    const double dx = u[0] - mean[0], dy = u[1] - mean[1], dz = u[2] - mean[2];
+  for (const Molecule& u : gas) {
+    const double dx = u.v[0] - mean[0], dy = u.v[1] - mean[1], dz = u.v[2] - mean[2];
     m.add(dx * dx + dy * dy + dz * dz);
   }
   return m;
 }
 
-// Collision normal with pdf proportional to n.g on the hemisphere around g: the normalised sum
-// of the unit vector along g and a uniform unit vector has exactly that (Lambertian) law.
-Vec collision_normal(const Vec& g, double gabs, SequentialRng& rng) {
-  const double z = 2.0 * rng.uniform() - 1.0, phi = 2.0 * std::numbers::pi * rng.uniform();
-  const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-  Vec n = {g[0] / gabs + r * std::cos(phi), g[1] / gabs + r * std::sin(phi), g[2] / gabs + z};
-  const double norm = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-  if (norm < 1e-12) return {g[0] / gabs, g[1] / gabs, g[2] / gabs};  // measure-zero antipode
-  for (double& c : n) c /= norm;
-  return n;
+// A point uniform in the unit disc, by rejection from the square (acceptance pi/4); with its
+// squared radius. Cheaper than a sine and a cosine.
+std::array<double, 3> disc_point(BatchedRng& rng) {
+  double x, y, s;
+  do {
+    x = 2.0 * rng.uniform() - 1.0;
+    y = 2.0 * rng.uniform() - 1.0;
+    s = x * x + y * y;
+  } while (s >= 1.0 || s == 0.0);
+  return {x, y, s};
 }
 
+// The collision normal n has pdf proportional to n.g on the hemisphere around g: the direction
+// of m = g/|g| + u, for u a uniform unit vector, has exactly that (Lambertian) law. m is left
+// unnormalised: the impulse (1+e)/2 (n.g) n = (1+e)/2 (m.g) m / |m|^2 needs no square root.
 // Returns the kinetic energy lost.
 double collide(const InelasticHardSpheres& rule, Vec& vi, Vec& vj, const Vec& g, double gabs,
-               SequentialRng& rng) {
-  const Vec n = collision_normal(g, gabs, rng);
-  const double gn = n[0] * g[0] + n[1] * g[1] + n[2] * g[2];
-  const double impulse = 0.5 * (1.0 + rule.e) * gn;
-  for (int a = 0; a < 3; ++a) vi[a] -= impulse * n[a], vj[a] += impulse * n[a];
-  return 0.25 * (1.0 - rule.e * rule.e) * gn * gn;  // reduced mass 1/2
+               BatchedRng& rng) {
+  // u by Marsaglia's (1972) map of the unit disc onto the sphere.
+  const auto [x, y, s] = disc_point(rng);
+  const double r = 2.0 * std::sqrt(1.0 - s);
+  const double inv_g = 1.0 / gabs;
+  Vec m = {g[0] * inv_g + r * x, g[1] * inv_g + r * y, g[2] * inv_g + 1.0 - 2.0 * s};
+  double m2 = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
+  if (m2 < 1e-24) m = {g[0] * inv_g, g[1] * inv_g, g[2] * inv_g}, m2 = 1;  // measure-zero antipode
+  const double gm = m[0] * g[0] + m[1] * g[1] + m[2] * g[2];
+  const double impulse = 0.5 * (1.0 + rule.e) * gm / m2;
+  for (int a = 0; a < 3; ++a) vi[a] -= impulse * m[a], vj[a] += impulse * m[a];
+  return 0.25 * (1.0 - rule.e * rule.e) * gm * gm / m2;  // reduced mass 1/2
 }
 
 // The frictional grains' true collision from the tabulated map: b with pdf ~ b on [0, R2), a
 // uniform azimuth for the impact direction e_b (perpendicular to g), and g' = w (c_par g/w +
 // c_perp e_b); the centre-of-mass velocity is untouched, so momentum is conserved exactly.
 double collide(const CollisionMap& map, Vec& vi, Vec& vj, const Vec& g, double gabs,
-               SequentialRng& rng) {
+               BatchedRng& rng) {
   const double b = map.pair().R2 * std::sqrt(rng.uniform());
   const Vec u = {g[0] / gabs, g[1] / gabs, g[2] / gabs};
   // An orthonormal pair (e1, e2) perpendicular to u, then e_b at a uniform azimuth.
@@ -93,7 +116,9 @@ double collide(const CollisionMap& map, Vec& vi, Vec& vj, const Vec& g, double g
   for (double& c : e1) c /= n1;
   const Vec e2 = {u[1] * e1[2] - u[2] * e1[1], u[2] * e1[0] - u[0] * e1[2],
                   u[0] * e1[1] - u[1] * e1[0]};
-  const double phi = 2.0 * std::numbers::pi * rng.uniform(), cp = std::cos(phi), sp = std::sin(phi);
+  // A uniform azimuth as (cos 2a, sin 2a) of the disc point's angle a: no trigonometry.
+  const auto [x, y, s] = disc_point(rng);
+  const double cp = (x * x - y * y) / s, sp = 2.0 * x * y / s;
   const auto c = map.exit_fractions(gabs, b);
   Vec g_new;
   for (int k = 0; k < 3; ++k) g_new[k] = gabs * (c[0] * u[k] + c[1] * (cp * e1[k] + sp * e2[k]));
@@ -147,6 +172,76 @@ double predicted_steady_temperature(const DsmcParams& p) {
   return std::pow(heating / k, 2.0 / 3.0);
 }
 
+// One step's collisions by Bird's no-time-counter selection. Candidate pairs are drawn
+// kPrefetch ahead of their test and their two records prefetched, which hides the cache misses
+// of random access at large N (the pair draws do not depend on the gas, so this changes nothing
+// but timing).
+struct StepCollisions {
+  double lost = 0;
+  std::int64_t accepted = 0;
+};
+
+template <class Rule>
+StepCollisions collide_candidates(Gas& gas, std::int64_t candidates, std::int64_t step,
+                                  bool lazy_noise, const Rule& rule, double& g_max,
+                                  std::int64_t& g_max_updates, BatchedRng& rng,
+                                  BatchedRng& noise_rng) {
+  constexpr std::int64_t kPrefetch = 8;
+  const std::uint64_t N = gas.m.size();
+  std::array<std::array<std::uint32_t, 2>, kPrefetch> ahead;
+  auto draw = [&](std::int64_t slot) {
+    // Two independent indices from one 64-bit word by multiply-shift (bias < N / 2^32).
+    const std::uint64_t bits = rng.bits();
+    const auto i = static_cast<std::uint32_t>(((bits >> 32) * N) >> 32);
+    auto j = static_cast<std::uint32_t>(((bits & 0xffffffffull) * (N - 1)) >> 32);
+    if (j >= i) ++j;
+    ahead[static_cast<std::size_t>(slot % kPrefetch)] = {i, j};
+    __builtin_prefetch(&gas.m[i], 1);
+    __builtin_prefetch(&gas.m[j], 1);
+  };
+  for (std::int64_t c = 0; c < std::min(kPrefetch, candidates); ++c) draw(c);
+  StepCollisions out;
+  for (std::int64_t c = 0; c < candidates; ++c) {
+    const auto [i, j] = ahead[static_cast<std::size_t>(c % kPrefetch)];
+    if (c + kPrefetch < candidates) draw(c + kPrefetch);
+    Molecule& a = gas.m[i];
+    Molecule& b = gas.m[j];
+    if (lazy_noise) gas.catch_up(a, step, noise_rng), gas.catch_up(b, step, noise_rng);
+    const Vec g = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
+    // Compared squared, so that a rejected candidate (three in four) takes no square root.
+    const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+    if (g2 > g_max * g_max) g_max = std::sqrt(g2), ++g_max_updates;
+    const double threshold = rng.uniform() * g_max;
+    if (threshold * threshold < g2) {
+      out.lost += collide(rule, a.v, b.v, g, std::sqrt(g2), rng);
+      ++out.accepted;
+    }
+  }
+  return out;
+}
+
+// The per-step kicks of the variants that are not applied lazily: the MD's uniform kicks, or
+// Gaussian kicks rescaled to inject exactly their mean energy. `w` is scratch of size N.
+void apply_step_kicks(Gas& gas, DsmcHeating heating, BatchedRng& noise_rng, std::vector<Vec>& w) {
+  const double N = static_cast<double>(gas.m.size());
+  Vec wm = {0, 0, 0};
+  for (Vec& k : w)
+    for (int a = 0; a < 3; ++a) {
+      k[a] = heating == DsmcHeating::kUniformKicks ? std::sqrt(12.0) * (noise_rng.uniform() - 0.5)
+                                                   : noise_rng.normal();
+      wm[a] += k[a];
+    }
+  double w2 = 0;
+  for (Vec& k : w)
+    for (int a = 0; a < 3; ++a) k[a] -= wm[a] / N, w2 += k[a] * k[a];
+  // Fixed energy: scale the mean-free kicks to their expected sum of squares 3(N-1).
+  const double scale =
+      heating == DsmcHeating::kWhiteNoiseFixedEnergy ? std::sqrt(3.0 * (N - 1.0) / w2) : 1.0;
+  const double amplitude = std::sqrt(gas.noise_per_step) * scale;
+  for (std::size_t i = 0; i < gas.m.size(); ++i)
+    for (int a = 0; a < 3; ++a) gas.m[i].v[a] += amplitude * w[i][a];
+}
+
 template <class Rule>
 DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   require(p.particles >= 2, "[dsmc] particles = " + std::to_string(p.particles) + ": must be >= 2");
@@ -167,21 +262,20 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   const double volume = static_cast<double>(N) / p.density;
   const double cross_section = std::numbers::pi * sigma * sigma;
 
-  SequentialRng rng(p.seed, Stream::kDsmcCollisions);
-  SequentialRng noise_rng(p.seed, Stream::kDsmcNoise);
+  BatchedRng rng(p.seed, Stream::kDsmcCollisions);
+  BatchedRng noise_rng(p.seed, Stream::kDsmcNoise);
   Gas gas;
-  gas.v.resize(N);
-  gas.noise_step.assign(N, 0);
+  gas.m.resize(N);
   const double T_start = heated ? Ts : p.temperature;
-  for (Vec& u : gas.v)
-    for (double& c : u) c = std::sqrt(T_start) * rng.normal();
+  for (Molecule& u : gas.m)
+    for (double& c : u.v) c = std::sqrt(T_start) * rng.normal();
   Vec mean;
   double energy = 1.5 * static_cast<double>(N) *
-                  relative_moments(gas.v, mean).temperature();  // relative to the mean
-  for (Vec& u : gas.v)
-    for (int a = 0; a < 3; ++a) u[a] -= mean[a];
+                  relative_moments(gas.m, mean).temperature();  // relative to the mean
+  for (Molecule& u : gas.m)
+    for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
   const bool lazy_noise = p.heating == DsmcHeating::kWhiteNoise;
-  gas.noise_per_step = heated ? p.xi * p.xi * dt : 0.0;
+  gas.set_noise(heated ? p.xi * p.xi * dt : 0.0);
   const double reference_energy = 1.5 * static_cast<double>(N) * p.temperature;
 
   // The acceptance bound, raised whenever a faster pair appears.
@@ -197,6 +291,7 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   constexpr double kCMax = 4.0;
   std::vector<double> counts(kBins, 0.0);
   double counted = 0;
+  std::vector<Vec> kicks(lazy_noise || !heated ? 0 : N);
 
   for (std::int64_t step = 1; step <= steps; ++step) {
     // Bird's no-time-counter: candidates = (1/2) N (N-1) pi sigma^2 g_max dt / V, each accepted
@@ -204,68 +299,39 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
     const double expected = 0.5 * N * (N - 1.0) * cross_section * g_max * dt / volume + carry;
     const auto candidates = static_cast<std::int64_t>(expected);
     carry = expected - static_cast<double>(candidates);
-    double lost = 0;
-    std::int64_t accepted = 0;
-    for (std::int64_t c = 0; c < candidates; ++c) {
-      const std::uint64_t bits = rng.bits();
-      const std::size_t i = ((bits >> 32) * N) >> 32;
-      std::size_t j = ((bits & 0xffffffffull) * (N - 1)) >> 32;
-      if (j >= i) ++j;
-      if (lazy_noise) gas.catch_up(i, step, noise_rng), gas.catch_up(j, step, noise_rng);
-      Vec& vi = gas.v[i];
-      Vec& vj = gas.v[j];
-      const Vec g = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
-      const double gabs = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-      if (gabs > g_max) g_max = gabs, ++out.g_max_updates;
-      if (rng.uniform() * g_max < gabs) {
-        lost += collide(rule, vi, vj, g, gabs, rng);
-        ++accepted;
-      }
-    }
+    const auto [lost, accepted] = collide_candidates(gas, candidates, step, lazy_noise, rule, g_max,
+                                                     out.g_max_updates, rng, noise_rng);
     out.candidates += candidates;
     out.collisions += accepted;
     energy -= lost;
     if (step > burn_steps)
       lost_after_burn += lost, collisions_after_burn += accepted, time_after_burn += dt;
 
-    if (p.heating == DsmcHeating::kUniformKicks ||
-        p.heating == DsmcHeating::kWhiteNoiseFixedEnergy) {
-      std::vector<Vec> w(N);
-      Vec wm = {0, 0, 0};
-      for (Vec& k : w)
-        for (int a = 0; a < 3; ++a) {
-          k[a] = p.heating == DsmcHeating::kUniformKicks
-                     ? std::sqrt(12.0) * (noise_rng.uniform() - 0.5)
-                     : noise_rng.normal();
-          wm[a] += k[a];
-        }
-      double w2 = 0;
-      for (Vec& k : w)
-        for (int a = 0; a < 3; ++a) k[a] -= wm[a] / N, w2 += k[a] * k[a];
-      // Fixed energy: scale the mean-free kicks to their expected sum of squares 3(N-1).
-      const double scale =
-          p.heating == DsmcHeating::kWhiteNoiseFixedEnergy ? std::sqrt(3.0 * (N - 1.0) / w2) : 1.0;
-      const double amplitude = std::sqrt(gas.noise_per_step) * scale;
-      for (std::size_t i = 0; i < N; ++i)
-        for (int a = 0; a < 3; ++a) gas.v[i][a] += amplitude * w[i][a];
-    }
+    if (p.heating == DsmcHeating::kUniformKicks || p.heating == DsmcHeating::kWhiteNoiseFixedEnergy)
+      apply_step_kicks(gas, p.heating, noise_rng, kicks);
     if (!heated && energy < 0.9 * reference_energy) {
       // Homogeneous cooling: rescale to T0 (the collision rule is linear in velocities, so the
       // scaled state is unchanged; only the clock speeds up); energy is tracked incrementally.
+      // The bound g_max must shrink with the gas: scaled with it alone it would only grow, as
+      // collisions slow the fastest pairs, and the acceptance would fall without limit. Any
+      // |v_i - v_j| <= 2 max |v|, so the smaller of that and the scaled bound stays a bound.
       const double s = std::sqrt(reference_energy / energy);
-      for (Vec& u : gas.v)
-        for (double& c : u) c *= s;
-      g_max *= s;
+      double v2_max = 0;
+      for (Molecule& u : gas.m) {
+        for (double& c : u.v) c *= s;
+        v2_max = std::max(v2_max, u.v[0] * u.v[0] + u.v[1] * u.v[1] + u.v[2] * u.v[2]);
+      }
+      g_max = std::min(g_max * s, 2.0 * std::sqrt(v2_max));
       energy = reference_energy;
     }
     if (step % sample_steps == 0) {
       if (lazy_noise)
-        for (std::size_t i = 0; i < N; ++i) gas.catch_up(i, step, noise_rng);
-      const VelocityMoments m = relative_moments(gas.v, mean);
+        for (Molecule& u : gas.m) gas.catch_up(u, step, noise_rng);
+      const VelocityMoments m = relative_moments(gas.m, mean);
       out.max_momentum = std::max(
           out.max_momentum, std::sqrt(mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]));
-      for (Vec& u : gas.v)
-        for (int a = 0; a < 3; ++a) u[a] -= mean[a];  // the noise's mean kick, removed exactly
+      for (Molecule& u : gas.m)
+        for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];  // the noise's mean kick, removed exactly
       if (heated) energy = 1.5 * static_cast<double>(N) * m.temperature();
       const SonineCoefficients s = m.sonine();
       const double t = static_cast<double>(step) * dt;
@@ -274,9 +340,9 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
         a2s.push_back(s.a2), a3s.push_back(s.a3), a4s.push_back(s.a4),
             Ts_samples.push_back(m.temperature());
         const double scale = 1.0 / std::sqrt(2.0 * m.temperature());
-        for (const Vec& u : gas.v)
+        for (const Molecule& u : gas.m)
           for (int a = 0; a < 3; ++a) {
-            const double k = std::floor(((u[a] - mean[a]) * scale + kCMax) / (2 * kCMax / kBins));
+            const double k = std::floor(((u.v[a] - mean[a]) * scale + kCMax) / (2 * kCMax / kBins));
             if (k >= 0 && k < kBins) counts[static_cast<std::size_t>(k)] += 1;
             counted += 1;
           }
@@ -316,7 +382,7 @@ DsmcResult run_dsmc(const DsmcParams& p, const CollisionMap& map) {
 }
 
 double collide_pair(const InelasticHardSpheres& rule, Vec& vi, Vec& vj, std::uint64_t seed) {
-  SequentialRng rng(seed, Stream::kDsmcCollisions);
+  BatchedRng rng(seed, Stream::kDsmcCollisions);
   const Vec g = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
   return collide(rule, vi, vj, g, std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]), rng);
 }
