@@ -15,17 +15,13 @@ struct Box {
   // coordinates.
   double minimum_image(double d) const { return d - L * std::nearbyint(d * inv_L); }
 
-  // Wraps x into [0, L) after a move of less than one box length (a step): compares, no floor.
+  // Wraps x into [0, L) after a move of less than one box length (a step): compares, no floor,
+  // and no branches, so that the drift loop vectorises.
   int wrap_step(double& x) const {
-    if (x >= L) {
-      x -= L;
-      return 1;
-    }
-    if (x < 0) {
-      x += L;
-      return x >= L ? (x = 0, -1) : -1;  // x = -tiny: x + L rounds to L, which is outside [0, L)
-    }
-    return 0;
+    const bool up = x >= L, down = x < 0;
+    x = up ? x - L : down ? x + L : x;
+    x = x >= L ? 0.0 : x;  // only after x = -tiny, where x + L rounds to L, outside [0, L)
+    return static_cast<int>(up) - static_cast<int>(down);
   }
 
   // Wraps x into [0, L) and returns how many box lengths were removed (for unwrapping).

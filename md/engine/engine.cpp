@@ -86,15 +86,31 @@ void Engine::compute_forces() {
 // The energy balance E(t) - E(0) = W_heating - W_friction then closes up to the conservative
 // integration error of velocity Verlet alone.
 template <bool kFriction>
-static inline void half_kick(Particles& p, std::size_t i, double h) {
-  if constexpr (kFriction) {
-    const double mx = p.vx[i] + 0.5 * h * p.fx[i], my = p.vy[i] + 0.5 * h * p.fy[i],
-                 mz = p.vz[i] + 0.5 * h * p.fz[i];
-    p.friction_work[i] -= h * (p.ffx[i] * mx + p.ffy[i] * my + p.ffz[i] * mz);
+static void half_kick_all(Particles& p, double h) {
+  // Raw restrict pointers: through the vectors' members the compiler must assume the stores may
+  // alias the other arrays' data pointers, and leaves the loop scalar.
+  const std::size_t n = p.size();
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict fz = p.fz.data();
+  double* __restrict work = kFriction ? p.friction_work.data() : nullptr;
+  const float* __restrict ffx = kFriction ? p.ffx.data() : nullptr;
+  const float* __restrict ffy = kFriction ? p.ffy.data() : nullptr;
+  const float* __restrict ffz = kFriction ? p.ffz.data() : nullptr;
+#pragma omp parallel for simd schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    if constexpr (kFriction) {
+      const double mx = vx[i] + 0.5 * h * fx[i], my = vy[i] + 0.5 * h * fy[i],
+                   mz = vz[i] + 0.5 * h * fz[i];
+      work[i] -= h * (ffx[i] * mx + ffy[i] * my + ffz[i] * mz);
+    }
+    vx[i] += h * fx[i];
+    vy[i] += h * fy[i];
+    vz[i] += h * fz[i];
   }
-  p.vx[i] += h * p.fx[i];
-  p.vy[i] += h * p.fy[i];
-  p.vz[i] += h * p.fz[i];
 }
 
 void Engine::step() {
@@ -110,26 +126,38 @@ void Engine::advance() {
   const std::size_t n = p.size();
   const double dt = physics_.dt, half = 0.5 * dt;
   const double trigger2 = list_.trigger_distance2();
-  bool moved_far = false;  // the neighbour-list test, fused into the drift
-#pragma omp parallel for schedule(static) reduction(|| : moved_far)
+  half_kick_all<kFriction>(p, half);
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict z = p.z.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict x0 = list_.reference_x().data();
+  const double* __restrict y0 = list_.reference_y().data();
+  const double* __restrict z0 = list_.reference_z().data();
+  std::int32_t* __restrict ix = p.ix.data();
+  std::int32_t* __restrict iy = p.iy.data();
+  std::int32_t* __restrict iz = p.iz.data();
+  const Box box = box_;
+  int moved_far = 0;  // the neighbour-list test, fused into the drift
+#pragma omp parallel for simd schedule(static) reduction(| : moved_far)
   for (std::size_t i = 0; i < n; ++i) {
-    half_kick<kFriction>(p, i, half);
-    p.x[i] += dt * p.vx[i];
-    p.y[i] += dt * p.vy[i];
-    p.z[i] += dt * p.vz[i];
-    p.ix[i] += box_.wrap_step(p.x[i]);
-    p.iy[i] += box_.wrap_step(p.y[i]);
-    p.iz[i] += box_.wrap_step(p.z[i]);
-    const double dx = box_.minimum_image(p.x[i] - list_.reference(0, i));
-    const double dy = box_.minimum_image(p.y[i] - list_.reference(1, i));
-    const double dz = box_.minimum_image(p.z[i] - list_.reference(2, i));
-    if (dx * dx + dy * dy + dz * dz > trigger2) moved_far = true;
+    x[i] += dt * vx[i];
+    y[i] += dt * vy[i];
+    z[i] += dt * vz[i];
+    ix[i] += box.wrap_step(x[i]);
+    iy[i] += box.wrap_step(y[i]);
+    iz[i] += box.wrap_step(z[i]);
+    const double dx = box.minimum_image(x[i] - x0[i]);
+    const double dy = box.minimum_image(y[i] - y0[i]);
+    const double dz = box.minimum_image(z[i] - z0[i]);
+    moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
   }
   if (moved_far) list_.rebuild(p, box_);
   ++step_;
   compute_forces();
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) half_kick<kFriction>(p, i, half);
+  half_kick_all<kFriction>(p, half);
   if (heating_) heating_work_ += heating_->apply(p, step_);
 }
 

@@ -75,9 +75,16 @@ void NeighborList::for_each_candidate(const Particles& p, const Box& box, std::s
     for (int dy = -reach; dy <= reach; ++dy) {
       const std::size_t row =
           (static_cast<std::size_t>(wrap(cz + dz)) * per_side + wrap(cy + dy)) * per_side;
-      for (int dx = -reach; dx <= reach; ++dx) {
-        const std::size_t cell = row + wrap(cx + dx);
-        for (std::uint32_t k = grid_.start[cell]; k < grid_.start[cell + 1]; ++k) {
+      // The row's cells in stencil order, as runs of consecutive cells: their particles are
+      // contiguous in `order`, so a run is one loop (at low density most cells hold less than
+      // one particle, and the per-cell overhead was most of the cost).
+      int dx = -reach;
+      while (dx <= reach) {
+        const std::size_t first = row + wrap(cx + dx);
+        std::size_t last = first;
+        while (dx < reach && row + wrap(cx + dx + 1) == last + 1) ++dx, ++last;
+        ++dx;
+        for (std::uint32_t k = grid_.start[first]; k < grid_.start[last + 1]; ++k) {
           const std::uint32_t j = grid_.order[k];
           if (j == i) continue;
           const double ddx = box.minimum_image(p.x[i] - p.x[j]);

@@ -29,18 +29,32 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
   const double R1sq = shell.R1 * shell.R1, R2sq = shell.R2 * shell.R2;
   const double amplitude = 2.0 * shell.V0 * (shell.R2 - shell.R1);
   bool overlap = false;
+  // Raw restrict pointers: through the vectors' members every store would force the compiler to
+  // reload the other arrays' data pointers.
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  double* __restrict fx_out = p.fx.data();
+  double* __restrict fy_out = p.fy.data();
+  double* __restrict fz_out = p.fz.data();
+  float* __restrict ffx_out = Law::kUsesVelocity ? p.ffx.data() : nullptr;
+  float* __restrict ffy_out = Law::kUsesVelocity ? p.ffy.data() : nullptr;
+  float* __restrict ffz_out = Law::kUsesVelocity ? p.ffz.data() : nullptr;
 #pragma omp parallel for schedule(static) reduction(|| : overlap)
   for (std::size_t i = 0; i < n; ++i) {
-    const double xi = p.x[i], yi = p.y[i], zi = p.z[i];
+    const double xi = x[i], yi = y[i], zi = z[i];
     double fx = 0.0, fy = 0.0, fz = 0.0;
     [[maybe_unused]] double ffx = 0.0, ffy = 0.0, ffz = 0.0;
     const std::int32_t* nb = list.neighbors(i);
     const std::int32_t count = list.count(i);
     for (std::int32_t k = 0; k < count; ++k) {
       const std::int32_t j = nb[k];
-      const double dx = box.minimum_image(xi - p.x[j]);
-      const double dy = box.minimum_image(yi - p.y[j]);
-      const double dz = box.minimum_image(zi - p.z[j]);
+      const double dx = box.minimum_image(xi - x[j]);
+      const double dy = box.minimum_image(yi - y[j]);
+      const double dz = box.minimum_image(zi - z[j]);
       const double r2 = dx * dx + dy * dy + dz * dz;
       if (r2 >= R2sq) continue;
       if (r2 <= R1sq) {
@@ -55,7 +69,7 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
       fy += radial * dy;
       fz += radial * dz;
       if constexpr (Law::kUsesVelocity) {
-        const double gx = p.vx[i] - p.vx[j], gy = p.vy[i] - p.vy[j], gz = p.vz[i] - p.vz[j];
+        const double gx = vx[i] - vx[j], gy = vy[i] - vy[j], gz = vz[i] - vz[j];
         const double g2 = gx * gx + gy * gy + gz * gz;
         const double c = law.coefficient(normal, std::sqrt(g2));
         ffx -= c * gx;
@@ -64,13 +78,13 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
       }
     }
     if constexpr (Law::kUsesVelocity) {
-      p.ffx[i] = static_cast<float>(ffx), p.ffy[i] = static_cast<float>(ffy),
-      p.ffz[i] = static_cast<float>(ffz);
+      ffx_out[i] = static_cast<float>(ffx), ffy_out[i] = static_cast<float>(ffy),
+      ffz_out[i] = static_cast<float>(ffz);
       fx += ffx, fy += ffy, fz += ffz;
     }
-    p.fx[i] = fx;
-    p.fy[i] = fy;
-    p.fz[i] = fz;
+    fx_out[i] = fx;
+    fy_out[i] = fy;
+    fz_out[i] = fz;
   }
   CoreOverlap result;
   if (overlap) {  // rare: find the worst pair serially, for the error message

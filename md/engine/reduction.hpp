@@ -12,22 +12,31 @@ namespace granular::md {
 
 inline constexpr std::size_t kReductionBlock = 4096;
 
-// f(i, acc) adds particle i's contributions into acc[0..K).
+// f(begin, end, acc) adds the contributions of particles [begin, end) into acc[0..K), in order;
+// the ranges are the fixed blocks, so a kernel may work on several particles at a time.
 template <std::size_t K, class F>
-std::array<double, K> deterministic_sum(std::size_t n, F&& f) {
+std::array<double, K> deterministic_range_sum(std::size_t n, F&& f) {
   const std::size_t blocks = (n + kReductionBlock - 1) / kReductionBlock;
   std::vector<std::array<double, K>> partial(blocks);
 #pragma omp parallel for schedule(static)
   for (std::size_t b = 0; b < blocks; ++b) {
     std::array<double, K> acc{};
-    const std::size_t end = std::min(n, (b + 1) * kReductionBlock);
-    for (std::size_t i = b * kReductionBlock; i < end; ++i) f(i, acc);
+    f(b * kReductionBlock, std::min(n, (b + 1) * kReductionBlock), acc);
     partial[b] = acc;
   }
   std::array<double, K> total{};
   for (const auto& p : partial)
     for (std::size_t k = 0; k < K; ++k) total[k] += p[k];
   return total;
+}
+
+// f(i, acc) adds particle i's contributions into acc[0..K).
+template <std::size_t K, class F>
+std::array<double, K> deterministic_sum(std::size_t n, F&& f) {
+  return deterministic_range_sum<K>(
+      n, [&](std::size_t begin, std::size_t end, std::array<double, K>& acc) {
+        for (std::size_t i = begin; i < end; ++i) f(i, acc);
+      });
 }
 
 }  // namespace granular::md
