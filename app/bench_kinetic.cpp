@@ -92,6 +92,27 @@ int bench_dsmc(const std::string& dir) {
   table.write_csv(dir + "/dsmc.csv");
   fmt::print("(e = {}, white noise; second Sonine a2 = {:.5f}; one core)\n-> {}/dsmc.csv\n", e,
              theory, dir);
+
+  // Where the time goes (N = 1e5, dt = 0.01): the lazy white noise draws three normals per
+  // molecule at every candidate and every sample; free cooling (HCS) draws none.
+  BenchTable cost({"heating", "sample_every_mft", "collisions_per_s", "candidates_per_collision"});
+  for (const bool heated : {true, false})
+    for (const double every : {1.0, 5.0}) {
+      kinetic::DsmcParams p;
+      p.restitution = e;
+      p.xi = 0.25;
+      p.heating = heated ? kinetic::DsmcHeating::kWhiteNoise : kinetic::DsmcHeating::kNone;
+      p.sample_every = every;
+      p.time = 400;  // >= 40 samples after the burn-in at every = 5
+      p.burn_in = 20;
+      const auto r = kinetic::run_dsmc(p, {e});
+      cost.add({heated ? "white-noise" : "none (HCS)", fmt::format("{}", every),
+                fmt::format("{:.3g}", r.collisions / r.wall_seconds),
+                fmt::format("{:.2f}", static_cast<double>(r.candidates) / r.collisions)});
+    }
+  cost.print();
+  cost.write_csv(dir + "/dsmc_cost.csv");
+  fmt::print("-> {}/dsmc_cost.csv\n", dir);
   return 0;
 }
 
