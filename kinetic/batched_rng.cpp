@@ -82,16 +82,12 @@ void philox_lanes(std::uint32_t key0, std::uint32_t key1, PhiloxLanes& lanes) {
 
 void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags,
                 PhiloxLanes& out) {
-  // kick_block's key and counter layout (rng.hpp).
   for (std::size_t l = 0; l < kPhiloxLanes; ++l) {
-    const auto tag = static_cast<std::uint64_t>(tags[l]);
-    out.word[0][l] = static_cast<std::uint32_t>(step);
-    out.word[1][l] = static_cast<std::uint32_t>(step >> 32);
-    out.word[2][l] = static_cast<std::uint32_t>(tag);
-    out.word[3][l] = static_cast<std::uint32_t>(tag >> 32);
+    const auto counter = kick_counter(step, static_cast<std::uint64_t>(tags[l]));
+    for (int k = 0; k < 4; ++k) out.word[k][l] = counter.v[k];
   }
-  philox_lanes(static_cast<std::uint32_t>(seed) ^ stream_word(Stream::kWhiteNoise) << 28,
-               static_cast<std::uint32_t>(seed >> 32), out);
+  const auto key = kick_key(seed);
+  philox_lanes(key.v[0], key.v[1], out);
 }
 
 BatchedRng::BatchedRng(std::uint64_t seed, Stream stream)

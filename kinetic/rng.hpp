@@ -28,15 +28,19 @@ inline double to_unit(std::uint64_t bits) {
 // The MD kicks: Philox4x32-10 (same 10 rounds, about 15% cheaper per block here than 4x64)
 // keyed by (seed low/high words, stream) with counter (step low/high, tag low/high). A kick needs
 // three uniforms, and 32 bits each resolve u - 1/2 far below anything physical.
+// The layout, in one place: kick_block and the batched kick_lanes (batched_rng.hpp) both use it.
+inline r123::Philox4x32::key_type kick_key(std::uint64_t seed) {
+  return {{static_cast<std::uint32_t>(seed) ^ static_cast<std::uint32_t>(Stream::kWhiteNoise) << 28,
+           static_cast<std::uint32_t>(seed >> 32)}};
+}
+inline r123::Philox4x32::ctr_type kick_counter(std::uint64_t step, std::uint64_t tag) {
+  return {{static_cast<std::uint32_t>(step), static_cast<std::uint32_t>(step >> 32),
+           static_cast<std::uint32_t>(tag), static_cast<std::uint32_t>(tag >> 32)}};
+}
+// One particle's kick block (the scalar reference of kick_lanes).
 inline r123::Philox4x32::ctr_type kick_block(std::uint64_t seed, std::uint64_t step,
                                              std::uint64_t tag) {
-  const r123::Philox4x32::key_type key = {
-      {static_cast<std::uint32_t>(seed) ^ static_cast<std::uint32_t>(Stream::kWhiteNoise) << 28,
-       static_cast<std::uint32_t>(seed >> 32)}};
-  const r123::Philox4x32::ctr_type counter = {
-      {static_cast<std::uint32_t>(step), static_cast<std::uint32_t>(step >> 32),
-       static_cast<std::uint32_t>(tag), static_cast<std::uint32_t>(tag >> 32)}};
-  return r123::Philox4x32{}(counter, key);
+  return r123::Philox4x32{}(kick_counter(step, tag), kick_key(seed));
 }
 // Maps 32 random bits to a double uniform in [0, 1).
 inline double to_unit32(std::uint32_t bits) {
