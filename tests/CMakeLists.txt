@@ -13,6 +13,7 @@ endfunction()
 
 granular_test(test_scene unit unit/test_scene.cpp)
 granular_test(test_shell_force unit unit/test_shell_force.cpp)
+granular_test(test_neighbor_list unit unit/test_neighbor_list.cpp)
 granular_test(test_heating unit unit/test_heating.cpp)
 granular_test(test_md_hard_cases unit unit/test_md_hard_cases.cpp)
 granular_test(test_cooling_ode unit unit/test_cooling_ode.cpp)

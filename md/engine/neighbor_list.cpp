@@ -1,5 +1,7 @@
 #include "neighbor_list.hpp"
 
+#include "range_scan.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -62,10 +64,8 @@ void NeighborList::restore(Particles& p, const Box& box, std::vector<double> x0,
   --builds_;  // a restore is not a new build
 }
 
-template <class Visit>
-void NeighborList::for_each_candidate(const Particles& p, const Box& box, std::size_t i,
-                                      Visit&& visit) const {
-  const double range2 = list_range_ * list_range_;
+template <class VisitRange>
+void NeighborList::for_each_candidate_range(std::size_t i, VisitRange&& visit) const {
   const int per_side = grid_.per_side;
   const int c = static_cast<int>(grid_.cell_of[i]);
   const int cx = c % per_side, cy = (c / per_side) % per_side, cz = c / (per_side * per_side);
@@ -76,7 +76,7 @@ void NeighborList::for_each_candidate(const Particles& p, const Box& box, std::s
       const std::size_t row =
           (static_cast<std::size_t>(wrap(cz + dz)) * per_side + wrap(cy + dy)) * per_side;
       // The row's cells in stencil order, as runs of consecutive cells: their particles are
-      // contiguous in `order`, so a run is one loop (at low density most cells hold less than
+      // contiguous in `order`, so a run is one range (at low density most cells hold less than
       // one particle, and the per-cell overhead was most of the cost).
       int dx = -reach;
       while (dx <= reach) {
@@ -84,14 +84,7 @@ void NeighborList::for_each_candidate(const Particles& p, const Box& box, std::s
         std::size_t last = first;
         while (dx < reach && row + wrap(cx + dx + 1) == last + 1) ++dx, ++last;
         ++dx;
-        for (std::uint32_t k = grid_.start[first]; k < grid_.start[last + 1]; ++k) {
-          const std::uint32_t j = grid_.order[k];
-          if (j == i) continue;
-          const double ddx = box.minimum_image(p.x[i] - p.x[j]);
-          const double ddy = box.minimum_image(p.y[i] - p.y[j]);
-          const double ddz = box.minimum_image(p.z[i] - p.z[j]);
-          if (ddx * ddx + ddy * ddy + ddz * ddz < range2) visit(static_cast<std::int32_t>(j));
-        }
+        visit(grid_.start[first], grid_.start[last + 1]);
       }
     }
 }
@@ -103,17 +96,30 @@ void NeighborList::fill(const Particles& p, const Box& box) {
   const std::size_t n = p.size();
   offset_.resize(n + 1);
   offset_[0] = 0;
+  bool identity = true;
+  for (std::size_t k = 0; k < n && identity; ++k) identity = grid_.order[k] == k;
+  const RangeScanInputs in{p.x.data(),
+                           p.y.data(),
+                           p.z.data(),
+                           grid_.order.data(),
+                           identity,
+                           box,
+                           list_range_ * list_range_};
 #pragma omp parallel
   {
     const std::size_t threads = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t lo = n * t / threads, hi = n * (t + 1) / threads;
-    std::vector<std::int32_t> local;
-    local.reserve((hi - lo) * 8);
+    std::vector<std::int32_t> local((hi - lo) * 8 + 64);
+    std::size_t used = 0;
     for (std::size_t i = lo; i < hi; ++i) {
-      for_each_candidate(p, box, i, [&](std::int32_t j) { local.push_back(j); });
-      offset_[i + 1] = static_cast<std::uint32_t>(local.size());  // local for now
+      for_each_candidate_range(i, [&](std::uint32_t begin, std::uint32_t end) {
+        if (used + (end - begin) + 8 > local.size()) local.resize(2 * local.size() + end - begin);
+        used += scan_range(in, i, begin, end, local.data() + used);
+      });
+      offset_[i + 1] = static_cast<std::uint32_t>(used);  // local for now
     }
+    local.resize(used);
 #pragma omp barrier
 #pragma omp single
     {

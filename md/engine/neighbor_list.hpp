@@ -53,8 +53,9 @@ class NeighborList {
   };
   void bin(const Particles& p, const Box& box);
   void fill(const Particles& p, const Box& box);  // compressed rows: a count pass, then a fill pass
-  template <class Visit>
-  void for_each_candidate(const Particles& p, const Box& box, std::size_t i, Visit&& visit) const;
+  // Calls visit(begin, end) for each run of candidate positions in `order` around particle i.
+  template <class VisitRange>
+  void for_each_candidate_range(std::size_t i, VisitRange&& visit) const;
 
   double skin_;
   double list_range_;

@@ -1,0 +1,88 @@
+#include "range_scan.hpp"
+
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#endif
+
+namespace granular::md {
+namespace {
+
+[[maybe_unused]] std::uint32_t scan_portable(const RangeScanInputs& in, std::size_t i,
+                                             std::uint32_t begin, std::uint32_t end,
+                                             std::int32_t* out) {
+  std::uint32_t m = 0;
+  for (std::uint32_t k = begin; k < end; ++k) {
+    const std::uint32_t j = in.order_is_identity ? k : in.order[k];
+    const double dx = in.box.minimum_image(in.x[i] - in.x[j]);
+    const double dy = in.box.minimum_image(in.y[i] - in.y[j]);
+    const double dz = in.box.minimum_image(in.z[i] - in.z[j]);
+    out[m] = static_cast<std::int32_t>(j);
+    m += static_cast<std::uint32_t>(dx * dx + dy * dy + dz * dz < in.range2) &
+         static_cast<std::uint32_t>(j != i);
+  }
+  return m;
+}
+
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+// GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on _mm512_roundscale_pd (GCC PR
+// 105593, fixed in GCC 13); the warning is about the header's dummy operand, not this code.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+__m512d separation(__m512d own, __m512d other, __m512d L, __m512d inv_L) {
+  const __m512d d = _mm512_sub_pd(own, other);
+  const __m512d images =
+      _mm512_roundscale_pd(_mm512_mul_pd(d, inv_L), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  return _mm512_fnmadd_pd(L, images, d);
+}
+
+std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_t begin,
+                          std::uint32_t end, std::int32_t* out) {
+  const __m512d L = _mm512_set1_pd(in.box.L), inv_L = _mm512_set1_pd(in.box.inv_L);
+  const __m512d range2 = _mm512_set1_pd(in.range2);
+  const __m512d xi = _mm512_set1_pd(in.x[i]), yi = _mm512_set1_pd(in.y[i]),
+                zi = _mm512_set1_pd(in.z[i]);
+  const __m256i self = _mm256_set1_epi32(static_cast<std::int32_t>(i));
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  std::uint32_t m = 0;
+  for (std::uint32_t k = begin; k < end; k += 8) {
+    const std::uint32_t left = end - k;
+    const __mmask8 valid = left >= 8 ? 0xff : static_cast<__mmask8>((1u << left) - 1);
+    __m256i j;
+    __m512d xj, yj, zj;
+    if (in.order_is_identity) {
+      j = _mm256_add_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(k)), lane);
+      xj = _mm512_maskz_loadu_pd(valid, in.x + k);
+      yj = _mm512_maskz_loadu_pd(valid, in.y + k);
+      zj = _mm512_maskz_loadu_pd(valid, in.z + k);
+    } else {
+      j = _mm256_maskz_loadu_epi32(valid, in.order + k);
+      xj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.x, 8);
+      yj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.y, 8);
+      zj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.z, 8);
+    }
+    const __m512d dx = separation(xi, xj, L, inv_L);
+    const __m512d dy = separation(yi, yj, L, inv_L);
+    const __m512d dz = separation(zi, zj, L, inv_L);
+    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const __mmask8 near =
+        _mm512_mask_cmp_pd_mask(valid, r2, range2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(j, self);
+    _mm256_mask_compressstoreu_epi32(out + m, near, j);
+    m += static_cast<std::uint32_t>(__builtin_popcount(near));
+  }
+  return m;
+}
+#pragma GCC diagnostic pop
+#endif
+
+}  // namespace
+
+std::uint32_t scan_range(const RangeScanInputs& in, std::size_t i, std::uint32_t begin,
+                         std::uint32_t end, std::int32_t* out) {
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  return scan_avx512(in, i, begin, end, out);
+#else
+  return scan_portable(in, i, begin, end, out);
+#endif
+}
+
+}  // namespace granular::md

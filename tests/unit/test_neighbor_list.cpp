@@ -1,0 +1,86 @@
+// The neighbour list against the obvious O(N^2) definition: row i holds every j != i within
+// R2 + skin (minimum image), once, in ascending cell order; for both candidate scans (particles
+// stored in cell order after a rebuild, and the gathered order of build_in_place).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "md_fixtures.hpp"
+#include "neighbor_list.hpp"
+
+using namespace granular;
+
+namespace {
+
+void expect_rows_are_exactly_the_pairs_in_range(const md::Particles& p, const md::Box& box,
+                                                const md::NeighborList& list) {
+  const double range2 = list.list_range() * list.list_range();
+  std::size_t stored = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    std::set<std::int32_t> expected;
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      const double dx = box.minimum_image(p.x[i] - p.x[j]);
+      const double dy = box.minimum_image(p.y[i] - p.y[j]);
+      const double dz = box.minimum_image(p.z[i] - p.z[j]);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      // A pair within rounding of the range may go either way (range_scan.hpp).
+      if (j != i && std::abs(r2 - range2) > 1e-12 * range2 && r2 < range2)
+        expected.insert(static_cast<std::int32_t>(j));
+    }
+    const std::int32_t* row = list.neighbors(i);
+    const std::set<std::int32_t> got(row, row + list.count(i));
+    EXPECT_EQ(got.size(), static_cast<std::size_t>(list.count(i))) << "duplicate in row " << i;
+    for (std::int32_t j : expected) EXPECT_TRUE(got.count(j)) << "row " << i << " lacks " << j;
+    for (std::int32_t j : got) {
+      EXPECT_NE(j, static_cast<std::int32_t>(i));
+      const double dx = box.minimum_image(p.x[i] - p.x[j]);
+      const double dy = box.minimum_image(p.y[i] - p.y[j]);
+      const double dz = box.minimum_image(p.z[i] - p.z[j]);
+      EXPECT_LT(dx * dx + dy * dy + dz * dz, range2 * (1 + 1e-12)) << "row " << i << ": " << j;
+    }
+    stored += got.size();
+  }
+  EXPECT_GT(stored, p.size() / 2) << "too few pairs to test anything";
+}
+
+}  // namespace
+
+TEST(NeighborList, RowsAfterARebuildAreExactlyThePairsInRange) {
+  for (double L : {7.6, 9.0, 12.5}) {  // 6, 7 and 10 cells per side (with range 1.25)
+    const md::Box box(L);
+    md::Particles p =
+        fixtures::random_gas(static_cast<std::size_t>(0.5 * L * L * L), box, 1.01, 1.0, 11);
+    md::NeighborList list(1.1, 0.15);
+    list.rebuild(p, box);
+    expect_rows_are_exactly_the_pairs_in_range(p, box, list);
+  }
+}
+
+TEST(NeighborList, RowsInUnsortedOrderAreExactlyThePairsInRange) {
+  const md::Box box(9.0);
+  const md::Particles p = fixtures::random_gas(360, box, 1.01, 1.0, 12);  // insertion order
+  md::NeighborList list(1.1, 0.15);
+  list.build_in_place(p, box);
+  expect_rows_are_exactly_the_pairs_in_range(p, box, list);
+}
+
+TEST(NeighborList, SmallBoxUsesOneCellAndStillFindsEveryPair) {
+  const md::Box box(3.2);  // fewer than three cells of width 1.25 per side
+  md::Particles p = fixtures::random_gas(12, box, 1.01, 1.0, 13);
+  md::NeighborList list(1.1, 0.15);
+  list.rebuild(p, box);
+  const double range2 = list.list_range() * list.list_range();
+  std::size_t expected = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      const double dx = box.minimum_image(p.x[i] - p.x[j]);
+      const double dy = box.minimum_image(p.y[i] - p.y[j]);
+      const double dz = box.minimum_image(p.z[i] - p.z[j]);
+      expected += j != i && dx * dx + dy * dy + dz * dz < range2;
+    }
+  std::size_t stored = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) stored += static_cast<std::size_t>(list.count(i));
+  EXPECT_EQ(stored, expected);
+  EXPECT_GT(expected, 0u);
+}
