@@ -126,13 +126,22 @@ void Engine::advance() {
   const std::size_t n = p.size();
   const double dt = physics_.dt, half = 0.5 * dt;
   const double trigger2 = list_.trigger_distance2();
-  half_kick_all<kFriction>(p, half);
+  // The first half kick, the drift and the neighbour-list test in one pass over the particles:
+  // the same operations per particle as three loops, so the same bits, with a third of the
+  // memory traffic (at low density these passes, not the forces, are most of a step).
   double* __restrict x = p.x.data();
   double* __restrict y = p.y.data();
   double* __restrict z = p.z.data();
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict fz = p.fz.data();
+  double* __restrict work = kFriction ? p.friction_work.data() : nullptr;
+  const float* __restrict ffx = kFriction ? p.ffx.data() : nullptr;
+  const float* __restrict ffy = kFriction ? p.ffy.data() : nullptr;
+  const float* __restrict ffz = kFriction ? p.ffz.data() : nullptr;
   const double* __restrict x0 = list_.reference_x().data();
   const double* __restrict y0 = list_.reference_y().data();
   const double* __restrict z0 = list_.reference_z().data();
@@ -140,9 +149,17 @@ void Engine::advance() {
   std::int32_t* __restrict iy = p.iy.data();
   std::int32_t* __restrict iz = p.iz.data();
   const Box box = box_;
-  int moved_far = 0;  // the neighbour-list test, fused into the drift
+  int moved_far = 0;
 #pragma omp parallel for simd schedule(static) reduction(| : moved_far)
   for (std::size_t i = 0; i < n; ++i) {
+    if constexpr (kFriction) {  // as half_kick_all
+      const double mx = vx[i] + 0.5 * half * fx[i], my = vy[i] + 0.5 * half * fy[i],
+                   mz = vz[i] + 0.5 * half * fz[i];
+      work[i] -= half * (ffx[i] * mx + ffy[i] * my + ffz[i] * mz);
+    }
+    vx[i] += half * fx[i];
+    vy[i] += half * fy[i];
+    vz[i] += half * fz[i];
     x[i] += dt * vx[i];
     y[i] += dt * vy[i];
     z[i] += dt * vz[i];
