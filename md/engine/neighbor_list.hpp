@@ -40,6 +40,10 @@ class NeighborList {
   std::int32_t count(std::size_t i) const {
     return static_cast<std::int32_t>(offset_[i + 1] - offset_[i]);
   }
+  // The compressed rows themselves: row i is entries()[offsets()[i] .. offsets()[i + 1]).
+  const std::int32_t* entries() const { return list_.data(); }
+  const std::uint32_t* offsets() const { return offset_.data(); }
+  std::size_t size() const { return list_.size(); }
   std::int64_t builds() const { return builds_; }
   double list_range() const { return list_range_; }
 

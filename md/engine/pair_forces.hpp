@@ -4,13 +4,18 @@
 // a first-order error in the dissipative part only, and the scheme stays explicit and symmetric.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 
+#include <omp.h>
+
 #include "box.hpp"
 #include "contact_laws.hpp"
 #include "neighbor_list.hpp"
+#include "pair_arrays.hpp"
+#include "pair_rows_avx512.hpp"
 #include "particles.hpp"
 
 namespace granular::md {
@@ -22,29 +27,28 @@ struct CoreOverlap {
   double r = std::numeric_limits<double>::infinity();
 };
 
+// Forces for rows [begin, end), one row at a time: the reference loop, and the kernel wherever
+// AVX-512 is absent. Returns whether some pair was inside the core.
 template <class Law>
-CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Box& box,
-                                const ShellPotential& shell, const Law& law) {
-  const std::size_t n = p.size();
+bool pair_rows_scalar(const PairArrays& a, const NeighborList& list, const Box& box,
+                      const ShellPotential& shell, const Law& law, std::size_t begin,
+                      std::size_t end) {
   const double R1sq = shell.R1 * shell.R1, R2sq = shell.R2 * shell.R2;
   const double amplitude = 2.0 * shell.V0 * (shell.R2 - shell.R1);
+  const double* __restrict x = a.x;
+  const double* __restrict y = a.y;
+  const double* __restrict z = a.z;
+  [[maybe_unused]] const double* __restrict vx = a.vx;
+  [[maybe_unused]] const double* __restrict vy = a.vy;
+  [[maybe_unused]] const double* __restrict vz = a.vz;
+  double* __restrict fx_out = a.fx;
+  double* __restrict fy_out = a.fy;
+  double* __restrict fz_out = a.fz;
+  [[maybe_unused]] float* __restrict ffx_out = a.ffx;
+  [[maybe_unused]] float* __restrict ffy_out = a.ffy;
+  [[maybe_unused]] float* __restrict ffz_out = a.ffz;
   bool overlap = false;
-  // Raw restrict pointers: through the vectors' members every store would force the compiler to
-  // reload the other arrays' data pointers.
-  const double* __restrict x = p.x.data();
-  const double* __restrict y = p.y.data();
-  const double* __restrict z = p.z.data();
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  double* __restrict fx_out = p.fx.data();
-  double* __restrict fy_out = p.fy.data();
-  double* __restrict fz_out = p.fz.data();
-  float* __restrict ffx_out = Law::kUsesVelocity ? p.ffx.data() : nullptr;
-  float* __restrict ffy_out = Law::kUsesVelocity ? p.ffy.data() : nullptr;
-  float* __restrict ffz_out = Law::kUsesVelocity ? p.ffz.data() : nullptr;
-#pragma omp parallel for schedule(static) reduction(|| : overlap)
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     const double xi = x[i], yi = y[i], zi = z[i];
     double fx = 0.0, fy = 0.0, fz = 0.0;
     [[maybe_unused]] double ffx = 0.0, ffy = 0.0, ffz = 0.0;
@@ -85,6 +89,41 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
     fx_out[i] = fx;
     fy_out[i] = fy;
     fz_out[i] = fz;
+  }
+  return overlap;
+}
+
+template <class Law>
+CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Box& box,
+                                const ShellPotential& shell, const Law& law) {
+  const std::size_t n = p.size();
+  const PairArrays a = PairArrays::of<Law>(p);
+  // Each row is summed by one thread in list order, so the forces do not depend on the thread
+  // count. Both kernels give the same bits, so the choice between them is speed alone. The vector
+  // kernel gathers list entries with 32-bit signed indices. With friction each of its steps gathers
+  // three more arrays for all eight lanes: measured at N = 32000 it is 10% faster at phi = 0.10
+  // (1.5 listed neighbours per row), even at 0.25 (3.9) and 11% slower at 0.40 (6.3) than the
+  // scalar loop, which does the friction only for the pairs inside the shell.
+  const double mean_row = n > 0 ? static_cast<double>(list.size()) / static_cast<double>(n) : 0.0;
+  const bool vector = GRANULAR_AVX512_PAIR_ROWS && list.size() < (std::size_t{1} << 31) &&
+                      (!Law::kUsesVelocity || mean_row < 4.0);
+  bool overlap = false;
+  if (vector) {
+#if GRANULAR_AVX512_PAIR_ROWS
+    const std::size_t groups = (n + kPairRowGroup - 1) / kPairRowGroup;
+#pragma omp parallel for schedule(static) reduction(|| : overlap)
+    for (std::size_t g = 0; g < groups; ++g) {
+      const std::size_t begin = g * kPairRowGroup, end = std::min(n, begin + kPairRowGroup);
+      overlap = pair_rows_avx512(a, list, box, shell, law, begin, end) || overlap;
+    }
+#endif
+  } else {
+#pragma omp parallel reduction(|| : overlap)
+    {
+      const std::size_t threads = static_cast<std::size_t>(omp_get_num_threads());
+      const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+      overlap = pair_rows_scalar(a, list, box, shell, law, n * t / threads, n * (t + 1) / threads);
+    }
   }
   CoreOverlap result;
   if (overlap) {  // rare: find the worst pair serially, for the error message

@@ -1,0 +1,45 @@
+// What the pair loop reads and writes, shared by its scalar and AVX-512 forms.
+#pragma once
+
+#include <cstddef>
+
+#include "particles.hpp"
+
+namespace granular::md {
+
+inline constexpr std::size_t kPairRowGroup = 8;  // rows per group (one AVX-512 vector of rows)
+
+// The arrays the pair loop reads and writes, as restrict pointers: through the vectors' members
+// every store would force the compiler to reload the other arrays' data pointers.
+struct PairArrays {
+  const double* __restrict x;
+  const double* __restrict y;
+  const double* __restrict z;
+  const double* __restrict vx;
+  const double* __restrict vy;
+  const double* __restrict vz;
+  double* __restrict fx;
+  double* __restrict fy;
+  double* __restrict fz;
+  float* __restrict ffx;  // the friction part (only with a velocity-dependent law)
+  float* __restrict ffy;
+  float* __restrict ffz;
+
+  template <class Law>
+  static PairArrays of(Particles& p) {
+    return {p.x.data(),
+            p.y.data(),
+            p.z.data(),
+            p.vx.data(),
+            p.vy.data(),
+            p.vz.data(),
+            p.fx.data(),
+            p.fy.data(),
+            p.fz.data(),
+            Law::kUsesVelocity ? p.ffx.data() : nullptr,
+            Law::kUsesVelocity ? p.ffy.data() : nullptr,
+            Law::kUsesVelocity ? p.ffz.data() : nullptr};
+  }
+};
+
+}  // namespace granular::md
