@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include <omp.h>
 
@@ -110,16 +111,22 @@ void NeighborList::fill(const Particles& p, const Box& box) {
     const std::size_t threads = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t lo = n * t / threads, hi = n * (t + 1) / threads;
-    std::vector<std::int32_t> local((hi - lo) * 8 + 64);
-    std::size_t used = 0;
+    // This thread's rows, allocated without zeroing: only the pages written count towards the
+    // resident memory (a zeroed buffer of 8 per particle cost 18 bytes/particle of peak RSS).
+    std::size_t room = (hi - lo) * 8 + 64, used = 0;
+    auto local = std::make_unique_for_overwrite<std::int32_t[]>(room);
     for (std::size_t i = lo; i < hi; ++i) {
       for_each_candidate_range(i, [&](std::uint32_t begin, std::uint32_t end) {
-        if (used + (end - begin) + 8 > local.size()) local.resize(2 * local.size() + end - begin);
-        used += scan_range(in, i, begin, end, local.data() + used);
+        if (used + (end - begin) + 8 > room) {
+          room = 2 * room + (end - begin);
+          auto bigger = std::make_unique_for_overwrite<std::int32_t[]>(room);
+          std::copy_n(local.get(), used, bigger.get());
+          local = std::move(bigger);
+        }
+        used += scan_range(in, i, begin, end, local.get() + used);
       });
       offset_[i + 1] = static_cast<std::uint32_t>(used);  // local for now
     }
-    local.resize(used);
 #pragma omp barrier
 #pragma omp single
     {
@@ -132,7 +139,7 @@ void NeighborList::fill(const Particles& p, const Box& box) {
     }
     const std::uint32_t base = block_end_[t];
     for (std::size_t i = lo; i < hi; ++i) offset_[i + 1] += base;
-    std::copy(local.begin(), local.end(), list_.begin() + base);
+    std::copy_n(local.get(), used, list_.begin() + base);
   }
   x0_ = p.x;
   y0_ = p.y;
