@@ -1,9 +1,11 @@
 #include "engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 #include <fmt/format.h>
 
+#include "kernel_chooser.hpp"
 #include "reduction.hpp"
 
 namespace granular::md {
@@ -14,13 +16,21 @@ class PairForceWith final : public PairForce {
  public:
   PairForceWith(ShellPotential shell, Law law) : shell_(shell), law_(law) {}
   CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box) const override {
-    return compute_pair_forces(p, list, box, shell_, law_);
+    const PairKernel kernel = chooser_.next();
+    const auto start = std::chrono::steady_clock::now();
+    const CoreOverlap overlap = compute_pair_forces(p, list, box, shell_, law_, kernel);
+    chooser_.record(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    return overlap;
   }
   const char* name() const override { return Law::kName; }
 
  private:
   ShellPotential shell_;
   Law law_;
+  // Timing state only (both kernels give the same forces), hence mutable.
+  mutable KernelChooser<PairKernel> chooser_{PairKernel::kScalar, PairKernel::kVector,
+                                             kVectorPairKernel};
 };
 
 }  // namespace
@@ -85,8 +95,14 @@ void Engine::compute_forces() {
 // h f.(v_a + v_b)/2, so the friction part f^f does work h f^f.(v_a + v_b)/2 = h f^f.(v_a + h f/2).
 // The energy balance E(t) - E(0) = W_heating - W_friction then closes up to the conservative
 // integration error of velocity Verlet alone.
-template <bool kFriction>
-static void half_kick_all(Particles& p, double h) {
+//
+// With kDrift, the same pass then drifts by dt, wraps, and tests the displacement since the last
+// list build against `trigger2` (returned: whether a rebuild is due): one pass over the particles
+// instead of three, with the same operations per particle, so the same bits (at low density these
+// streaming passes, not the forces, are most of a step).
+template <bool kFriction, bool kDrift>
+static bool kick_and_maybe_drift(Particles& p, double h, const NeighborList& list, const Box& box,
+                                 double dt) {
   // Raw restrict pointers: through the vectors' members the compiler must assume the stores may
   // alias the other arrays' data pointers, and leaves the loop scalar.
   const std::size_t n = p.size();
@@ -100,7 +116,18 @@ static void half_kick_all(Particles& p, double h) {
   const float* __restrict ffx = kFriction ? p.ffx.data() : nullptr;
   const float* __restrict ffy = kFriction ? p.ffy.data() : nullptr;
   const float* __restrict ffz = kFriction ? p.ffz.data() : nullptr;
-#pragma omp parallel for simd schedule(static)
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict z = p.z.data();
+  std::int32_t* __restrict ix = p.ix.data();
+  std::int32_t* __restrict iy = p.iy.data();
+  std::int32_t* __restrict iz = p.iz.data();
+  const double* __restrict x0 = list.reference_x().data();
+  const double* __restrict y0 = list.reference_y().data();
+  const double* __restrict z0 = list.reference_z().data();
+  const double trigger2 = list.trigger_distance2();
+  int moved_far = 0;
+#pragma omp parallel for simd schedule(static) reduction(| : moved_far)
   for (std::size_t i = 0; i < n; ++i) {
     if constexpr (kFriction) {
       const double mx = vx[i] + 0.5 * h * fx[i], my = vy[i] + 0.5 * h * fy[i],
@@ -110,7 +137,20 @@ static void half_kick_all(Particles& p, double h) {
     vx[i] += h * fx[i];
     vy[i] += h * fy[i];
     vz[i] += h * fz[i];
+    if constexpr (kDrift) {
+      x[i] += dt * vx[i];
+      y[i] += dt * vy[i];
+      z[i] += dt * vz[i];
+      ix[i] += box.wrap_step(x[i]);
+      iy[i] += box.wrap_step(y[i]);
+      iz[i] += box.wrap_step(z[i]);
+      const double dx = box.minimum_image(x[i] - x0[i]);
+      const double dy = box.minimum_image(y[i] - y0[i]);
+      const double dz = box.minimum_image(z[i] - z0[i]);
+      moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
+    }
   }
+  return moved_far != 0;
 }
 
 void Engine::step() {
@@ -122,60 +162,14 @@ void Engine::step() {
 
 template <bool kFriction>
 void Engine::advance() {
-  Particles& p = particles_;
-  const std::size_t n = p.size();
   const double dt = physics_.dt, half = 0.5 * dt;
-  const double trigger2 = list_.trigger_distance2();
-  // The first half kick, the drift and the neighbour-list test in one pass over the particles:
-  // the same operations per particle as three loops, so the same bits, with a third of the
-  // memory traffic (at low density these passes, not the forces, are most of a step).
-  double* __restrict x = p.x.data();
-  double* __restrict y = p.y.data();
-  double* __restrict z = p.z.data();
-  double* __restrict vx = p.vx.data();
-  double* __restrict vy = p.vy.data();
-  double* __restrict vz = p.vz.data();
-  const double* __restrict fx = p.fx.data();
-  const double* __restrict fy = p.fy.data();
-  const double* __restrict fz = p.fz.data();
-  double* __restrict work = kFriction ? p.friction_work.data() : nullptr;
-  const float* __restrict ffx = kFriction ? p.ffx.data() : nullptr;
-  const float* __restrict ffy = kFriction ? p.ffy.data() : nullptr;
-  const float* __restrict ffz = kFriction ? p.ffz.data() : nullptr;
-  const double* __restrict x0 = list_.reference_x().data();
-  const double* __restrict y0 = list_.reference_y().data();
-  const double* __restrict z0 = list_.reference_z().data();
-  std::int32_t* __restrict ix = p.ix.data();
-  std::int32_t* __restrict iy = p.iy.data();
-  std::int32_t* __restrict iz = p.iz.data();
   const Box box = box_;
-  int moved_far = 0;
-#pragma omp parallel for simd schedule(static) reduction(| : moved_far)
-  for (std::size_t i = 0; i < n; ++i) {
-    if constexpr (kFriction) {  // as half_kick_all
-      const double mx = vx[i] + 0.5 * half * fx[i], my = vy[i] + 0.5 * half * fy[i],
-                   mz = vz[i] + 0.5 * half * fz[i];
-      work[i] -= half * (ffx[i] * mx + ffy[i] * my + ffz[i] * mz);
-    }
-    vx[i] += half * fx[i];
-    vy[i] += half * fy[i];
-    vz[i] += half * fz[i];
-    x[i] += dt * vx[i];
-    y[i] += dt * vy[i];
-    z[i] += dt * vz[i];
-    ix[i] += box.wrap_step(x[i]);
-    iy[i] += box.wrap_step(y[i]);
-    iz[i] += box.wrap_step(z[i]);
-    const double dx = box.minimum_image(x[i] - x0[i]);
-    const double dy = box.minimum_image(y[i] - y0[i]);
-    const double dz = box.minimum_image(z[i] - z0[i]);
-    moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
-  }
-  if (moved_far) list_.rebuild(p, box_);
+  if (kick_and_maybe_drift<kFriction, true>(particles_, half, list_, box, dt))
+    list_.rebuild(particles_, box_);
   ++step_;
   compute_forces();
-  half_kick_all<kFriction>(p, half);
-  if (heating_) heating_work_ += heating_->apply(p, step_);
+  kick_and_maybe_drift<kFriction, false>(particles_, half, list_, box, dt);
+  if (heating_) heating_work_ += heating_->apply(particles_, step_);
 }
 
 double Engine::kinetic_energy() const {

@@ -93,20 +93,21 @@ bool pair_rows_scalar(const PairArrays& a, const NeighborList& list, const Box& 
   return overlap;
 }
 
+// Builds with AVX-512 have both kernels; they give the same bits, so which one runs is a matter of
+// speed alone (kernel_chooser.hpp times them on the run).
+enum class PairKernel { kScalar, kVector };
+inline constexpr bool kVectorPairKernel = GRANULAR_AVX512_PAIR_ROWS;
+
 template <class Law>
 CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Box& box,
-                                const ShellPotential& shell, const Law& law) {
+                                const ShellPotential& shell, const Law& law,
+                                PairKernel kernel = PairKernel::kScalar) {
   const std::size_t n = p.size();
   const PairArrays a = PairArrays::of<Law>(p);
   // Each row is summed by one thread in list order, so the forces do not depend on the thread
-  // count. Both kernels give the same bits, so the choice between them is speed alone. The vector
-  // kernel gathers list entries with 32-bit signed indices. With friction each of its steps gathers
-  // three more arrays for all eight lanes: measured at N = 32000 it is 10% faster at phi = 0.10
-  // (1.5 listed neighbours per row), even at 0.25 (3.9) and 11% slower at 0.40 (6.3) than the
-  // scalar loop, which does the friction only for the pairs inside the shell.
-  const double mean_row = n > 0 ? static_cast<double>(list.size()) / static_cast<double>(n) : 0.0;
-  const bool vector = GRANULAR_AVX512_PAIR_ROWS && list.size() < (std::size_t{1} << 31) &&
-                      (!Law::kUsesVelocity || mean_row < 4.0);
+  // count. The vector kernel gathers list entries with 32-bit signed indices.
+  const bool vector =
+      kVectorPairKernel && kernel == PairKernel::kVector && list.size() < (std::size_t{1} << 31);
   bool overlap = false;
   if (vector) {
 #if GRANULAR_AVX512_PAIR_ROWS
