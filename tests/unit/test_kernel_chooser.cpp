@@ -5,6 +5,16 @@
 #include "kernel_chooser.hpp"
 
 using granular::md::KernelChooser;
+using Chooser = KernelChooser<char>;
+constexpr int kTrialCalls = 2 * Chooser::kTrials * Chooser::kBlock;
+
+// The trial phase: blocks of kBlock calls, a first.
+std::string trial_pattern() {
+  std::string s;
+  for (int b = 0; b < 2 * Chooser::kTrials; ++b)
+    s += std::string(Chooser::kBlock, b % 2 ? 'b' : 'a');
+  return s;
+}
 
 namespace {
 
@@ -15,7 +25,7 @@ std::string run(KernelChooser<char>& c, int calls, double ta, double tb) {
   for (int k = 0; k < calls; ++k) {
     const char kernel = c.next();
     ran += kernel;
-    const double outlier = k == 2 ? 100.0 : 1.0;  // call 2 runs 'a': one very slow sample
+    const double outlier = k == 2 ? 100.0 : 1.0;  // call 2 runs 'a': one very slow block
     c.record(kernel == 'a' ? ta * outlier : tb);
   }
   return ran;
@@ -24,27 +34,27 @@ std::string run(KernelChooser<char>& c, int calls, double ta, double tb) {
 }  // namespace
 
 TEST(KernelChooser, AlternatesThenKeepsTheFasterByMedian) {
-  KernelChooser<char> c('a', 'b', true);
-  const std::string ran = run(c, 20, 1.0, 2.0);  // 'a' is faster despite its outlier
-  EXPECT_EQ(ran.substr(0, 10), "ababababab");
-  EXPECT_EQ(ran.substr(10), std::string(10, 'a'));
+  Chooser c('a', 'b', true);
+  const std::string ran = run(c, kTrialCalls + 10, 1.0, 2.0);  // 'a' faster despite its outlier
+  EXPECT_EQ(ran.substr(0, kTrialCalls), trial_pattern());
+  EXPECT_EQ(ran.substr(kTrialCalls), std::string(10, 'a'));
   EXPECT_EQ(c.chosen(), 'a');
 
-  KernelChooser<char> d('a', 'b', true);
-  EXPECT_EQ(run(d, 20, 2.0, 1.0).substr(10), std::string(10, 'b'));
+  Chooser d('a', 'b', true);
+  EXPECT_EQ(run(d, kTrialCalls + 10, 2.0, 1.0).substr(kTrialCalls), std::string(10, 'b'));
 }
 
 TEST(KernelChooser, TimesBothAgainEachRetunePeriod) {
-  KernelChooser<char> c('a', 'b', true);
-  run(c, 2000, 2.0, 1.0);  // settles on 'b'
+  Chooser c('a', 'b', true);
+  run(c, Chooser::kRetune, 2.0, 1.0);  // settles on 'b'
   EXPECT_EQ(c.chosen(), 'b');
-  const std::string again = run(c, 20, 1.0, 2.0);  // now 'a' is faster
-  EXPECT_EQ(again.substr(0, 10), "ababababab");
-  EXPECT_EQ(again.substr(10), std::string(10, 'a'));
+  const std::string again = run(c, kTrialCalls + 10, 1.0, 2.0);  // now 'a' is faster
+  EXPECT_EQ(again.substr(0, kTrialCalls), trial_pattern());
+  EXPECT_EQ(again.substr(kTrialCalls), std::string(10, 'a'));
 }
 
 TEST(KernelChooser, NeverRunsAnUnavailableKernel) {
-  KernelChooser<char> c('a', 'b', false);
+  Chooser c('a', 'b', false);
   EXPECT_EQ(run(c, 30, 2.0, 1.0), std::string(30, 'a'));
   EXPECT_EQ(c.chosen(), 'a');
 }
