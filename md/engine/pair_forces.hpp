@@ -27,6 +27,24 @@ struct CoreOverlap {
   double r = std::numeric_limits<double>::infinity();
 };
 
+// The scalar loop's fused operations, spelled out where the target has FMA (every AVX-512 target
+// does), so that the AVX-512 kernel, which must match the scalar loop bit for bit, does not depend
+// on how a compiler contracts a * b + c. They are the contractions GCC 12 chose for the plain
+// source, so the trajectories (and the golden rows) are those of the plain loop.
+inline double fused_mul_add(double a, double b, double c) {
+#if defined(__FMA__)
+  return std::fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+inline double fused_minimum_image(const Box& box, double d) {  // Box::minimum_image
+  return fused_mul_add(-box.L, std::nearbyint(d * box.inv_L), d);
+}
+inline double fused_norm2(double a, double b, double c) {  // a^2 + b^2 + c^2
+  return fused_mul_add(c, c, fused_mul_add(a, a, b * b));
+}
+
 // Forces for rows [begin, end), one row at a time: the reference loop, and the kernel wherever
 // AVX-512 is absent. Returns whether some pair was inside the core.
 template <class Law>
@@ -56,10 +74,10 @@ bool pair_rows_scalar(const PairArrays& a, const NeighborList& list, const Box& 
     const std::int32_t count = list.count(i);
     for (std::int32_t k = 0; k < count; ++k) {
       const std::int32_t j = nb[k];
-      const double dx = box.minimum_image(xi - x[j]);
-      const double dy = box.minimum_image(yi - y[j]);
-      const double dz = box.minimum_image(zi - z[j]);
-      const double r2 = dx * dx + dy * dy + dz * dz;
+      const double dx = fused_minimum_image(box, xi - x[j]);
+      const double dy = fused_minimum_image(box, yi - y[j]);
+      const double dz = fused_minimum_image(box, zi - z[j]);
+      const double r2 = fused_norm2(dx, dy, dz);
       if (r2 >= R2sq) continue;
       if (r2 <= R1sq) {
         overlap = true;
@@ -69,16 +87,16 @@ bool pair_rows_scalar(const PairArrays& a, const NeighborList& list, const Box& 
       const double s = r - shell.R1;
       const double normal = amplitude * (shell.R2 - r) / (s * s * s);
       const double radial = normal / r;
-      fx += radial * dx;
-      fy += radial * dy;
-      fz += radial * dz;
+      fx = fused_mul_add(radial, dx, fx);
+      fy = fused_mul_add(radial, dy, fy);
+      fz = fused_mul_add(radial, dz, fz);
       if constexpr (Law::kUsesVelocity) {
         const double gx = vx[i] - vx[j], gy = vy[i] - vy[j], gz = vz[i] - vz[j];
-        const double g2 = gx * gx + gy * gy + gz * gz;
+        const double g2 = fused_norm2(gx, gy, gz);
         const double c = law.coefficient(normal, std::sqrt(g2));
-        ffx -= c * gx;
-        ffy -= c * gy;
-        ffz -= c * gz;
+        ffx = fused_mul_add(-c, gx, ffx);
+        ffy = fused_mul_add(-c, gy, ffy);
+        ffz = fused_mul_add(-c, gz, ffz);
       }
     }
     if constexpr (Law::kUsesVelocity) {

@@ -1,7 +1,8 @@
 // The pair loop on AVX-512: eight rows at once, one per lane. Lane l walks row i + l in list
 // order and does, for each neighbour inside the shell, exactly the scalar loop's operations
-// (pair_forces.hpp: the same fused minimum image, the same fused sums, correctly rounded square
-// roots and divisions), so the forces are bitwise those of the scalar loop
+// (pair_forces.hpp: the same fused minimum image and sums, which the scalar loop spells out with
+// std::fma, and correctly rounded square roots and divisions), so the forces are bitwise those
+// of the scalar loop
 // (tests/unit/test_pair_rows.cpp holds the two to equality). Vectorising within a row instead
 // would need a horizontal sum (another order), and rows are short: 1.5 to 6 neighbours.
 // Lanes whose row has ended, and pairs outside the shell, are masked off, not branched on: the
@@ -35,14 +36,14 @@ namespace granular::md {
 
 namespace avx512_rows {
 
-// Box::minimum_image lane-wise: d - L nearbyint(d / L), fused as the compiler fuses it.
+// fused_minimum_image lane-wise: fma(-L, nearbyint(d / L), d).
 inline __m512d minimum_image(__m512d d, __m512d L, __m512d inv_L) {
   const __m512d images =
       _mm512_roundscale_pd(_mm512_mul_pd(d, inv_L), _MM_FROUND_CUR_DIRECTION | _MM_FROUND_NO_EXC);
   return _mm512_fnmadd_pd(images, L, d);
 }
 
-// a^2 + b^2 + c^2 as GCC contracts the scalar source: fma(c, c, fma(a, a, b * b)).
+// fused_norm2 lane-wise: fma(c, c, fma(a, a, b * b)).
 inline __m512d norm2(__m512d a, __m512d b, __m512d c) {
   return _mm512_fmadd_pd(c, c, _mm512_fmadd_pd(a, a, _mm512_mul_pd(b, b)));
 }
