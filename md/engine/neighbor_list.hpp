@@ -56,7 +56,7 @@ class NeighborList {
     std::vector<std::uint32_t> cell_of;
   };
   void bin(const Particles& p, const Box& box);
-  void fill(const Particles& p, const Box& box);  // compressed rows: a count pass, then a fill pass
+  void fill(const Particles& p, const Box& box);  // compressed rows, one scan per thread
   // Calls visit(begin, end) for each run of candidate positions in `order` around particle i.
   template <class VisitRange>
   void for_each_candidate_range(std::size_t i, VisitRange&& visit) const;

@@ -18,12 +18,8 @@
 #include "neighbor_list.hpp"
 #include "pair_arrays.hpp"
 
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#include <immintrin.h>
-#define GRANULAR_AVX512_PAIR_ROWS 1
-#else
-#define GRANULAR_AVX512_PAIR_ROWS 0
-#endif
+#include "avx512_geometry.hpp"
+#define GRANULAR_AVX512_PAIR_ROWS GRANULAR_AVX512_GEOMETRY
 
 namespace granular::md {
 
@@ -34,28 +30,12 @@ namespace granular::md {
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
 
-namespace avx512_rows {
-
-// fused_minimum_image lane-wise: fma(-L, nearbyint(d / L), d).
-inline __m512d minimum_image(__m512d d, __m512d L, __m512d inv_L) {
-  const __m512d images =
-      _mm512_roundscale_pd(_mm512_mul_pd(d, inv_L), _MM_FROUND_CUR_DIRECTION | _MM_FROUND_NO_EXC);
-  return _mm512_fnmadd_pd(images, L, d);
-}
-
-// fused_norm2 lane-wise: fma(c, c, fma(a, a, b * b)).
-inline __m512d norm2(__m512d a, __m512d b, __m512d c) {
-  return _mm512_fmadd_pd(c, c, _mm512_fmadd_pd(a, a, _mm512_mul_pd(b, b)));
-}
-
-}  // namespace avx512_rows
-
 // Rows [begin, end), at most kPairRowGroup of them; returns whether some pair was in the core.
 template <class Law>
 bool pair_rows_avx512(const PairArrays& a, const NeighborList& list, const Box& box,
                       const ShellPotential& shell, const Law& law, std::size_t begin,
                       std::size_t end) {
-  using namespace avx512_rows;
+  using avx512::minimum_image, avx512::norm2;
   static_assert(kPairRowGroup == 8);
   const __mmask8 rows = static_cast<__mmask8>((1u << (end - begin)) - 1);
   const __m512d L = _mm512_set1_pd(box.L), inv_L = _mm512_set1_pd(box.inv_L);

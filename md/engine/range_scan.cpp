@@ -1,8 +1,6 @@
 #include "range_scan.hpp"
 
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#include <immintrin.h>
-#endif
+#include "avx512_geometry.hpp"
 
 namespace granular::md {
 namespace {
@@ -23,18 +21,11 @@ namespace {
   return m;
 }
 
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-// GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on _mm512_roundscale_pd (GCC PR
-// 105593, fixed in GCC 13); the warning is about the header's dummy operand, not this code.
+#if GRANULAR_AVX512_GEOMETRY
+// GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on _mm512_roundscale_pd and masked
+// loads (GCC PR 105593, fixed in GCC 13); the warning is about the header's dummy operands.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-__m512d separation(__m512d own, __m512d other, __m512d L, __m512d inv_L) {
-  const __m512d d = _mm512_sub_pd(own, other);
-  const __m512d images =
-      _mm512_roundscale_pd(_mm512_mul_pd(d, inv_L), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
-  return _mm512_fnmadd_pd(L, images, d);
-}
-
 std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_t begin,
                           std::uint32_t end, std::int32_t* out) {
   const __m512d L = _mm512_set1_pd(in.box.L), inv_L = _mm512_set1_pd(in.box.inv_L);
@@ -60,10 +51,10 @@ std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_
       yj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.y, 8);
       zj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.z, 8);
     }
-    const __m512d dx = separation(xi, xj, L, inv_L);
-    const __m512d dy = separation(yi, yj, L, inv_L);
-    const __m512d dz = separation(zi, zj, L, inv_L);
-    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const __m512d dx = avx512::minimum_image(_mm512_sub_pd(xi, xj), L, inv_L);
+    const __m512d dy = avx512::minimum_image(_mm512_sub_pd(yi, yj), L, inv_L);
+    const __m512d dz = avx512::minimum_image(_mm512_sub_pd(zi, zj), L, inv_L);
+    const __m512d r2 = avx512::norm2(dx, dy, dz);
     const __mmask8 near =
         _mm512_mask_cmp_pd_mask(valid, r2, range2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(j, self);
     _mm256_mask_compressstoreu_epi32(out + m, near, j);
@@ -78,7 +69,7 @@ std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_
 
 std::uint32_t scan_range(const RangeScanInputs& in, std::size_t i, std::uint32_t begin,
                          std::uint32_t end, std::int32_t* out) {
-#if defined(__AVX512F__) && defined(__AVX512VL__)
+#if GRANULAR_AVX512_GEOMETRY
   return scan_avx512(in, i, begin, end, out);
 #else
   return scan_portable(in, i, begin, end, out);
