@@ -15,6 +15,10 @@ option(GRANULAR_UNIT_TESTS_ONLY "Build the libraries and the unit tests only (th
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(GRANULAR_NATIVE AND NOT GRANULAR_SANITIZE)
   add_compile_options(-march=native)
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  # Without -march=native (the sanitizer build) the DSMC streams still run ARS on AES-NI, which
+  # every x86-64 CPU since 2010 has, so that they are the same bits as the native build's.
+  add_compile_options(-maes)
 endif()
 if(GRANULAR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

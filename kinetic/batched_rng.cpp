@@ -1,7 +1,6 @@
 #include "batched_rng.hpp"
 
 #include <cmath>
-#include <numbers>
 
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
 #include <immintrin.h>
@@ -10,12 +9,10 @@
 // this file's AVX-512 code, which has no uninitialised values of its own.
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #define GRANULAR_AVX512_RNG 1
-// glibc's libmvec (part of libc6; libm.so pulls it in as needed): the 8-lane variants gcc calls
-// under -ffast-math, called directly so that the rest of this file keeps IEEE semantics. Their
+// glibc's libmvec (part of libc6; libm.so pulls it in as needed): the 8-lane log gcc calls
+// under -ffast-math, called directly so that the rest of this file keeps IEEE semantics. Its
 // error is within 4 ulp.
 extern "C" __m512d _ZGVeN8v_log(__m512d);
-extern "C" __m512d _ZGVeN8v_sin(__m512d);
-extern "C" __m512d _ZGVeN8v_cos(__m512d);
 #endif
 
 namespace granular {
@@ -24,11 +21,6 @@ namespace {
 // Philox4x32 constants (Salmon et al. 2011), as in Random123.
 constexpr std::uint32_t kMultiplier0 = 0xD2511F53u, kMultiplier1 = 0xCD9E8D57u;
 constexpr std::uint32_t kWeyl0 = 0x9E3779B9u, kWeyl1 = 0xBB67AE85u;
-
-// The top 53 bits of the 64-bit word (hi, lo).
-inline std::uint64_t top53(std::uint32_t hi, std::uint32_t lo) {
-  return (static_cast<std::uint64_t>(hi) << 21) | (lo >> 11);
-}
 
 std::uint32_t stream_word(Stream s) {
   return static_cast<std::uint32_t>(s);
@@ -91,74 +83,168 @@ void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags
 }
 
 BatchedRng::BatchedRng(std::uint64_t seed, Stream stream)
-    : key0_(static_cast<std::uint32_t>(seed)),
-      key1_(static_cast<std::uint32_t>(seed >> 32)),
-      stream_(stream_word(stream)) {}
+    : key_{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+           stream_word(stream)} {}
 
 namespace {
-// Counters (block index low, high, kind, stream) for kPhiloxLanes consecutive blocks.
-enum class Kind : std::uint32_t { kWords = 0, kNormals = 1 };
-void set_counters(PhiloxLanes& lanes, std::uint64_t first, Kind kind, std::uint32_t stream) {
-  for (std::size_t l = 0; l < kPhiloxLanes; ++l) {
-    const std::uint64_t index = first + l;
-    lanes.word[0][l] = static_cast<std::uint32_t>(index);
-    lanes.word[1][l] = static_cast<std::uint32_t>(index >> 32);
-    lanes.word[2][l] = static_cast<std::uint32_t>(kind);
-    lanes.word[3][l] = stream;
+
+// The block kinds of one stream (the counter's third word).
+enum Kind : std::uint32_t { kWordBlocks = 0, kNormalBlocks = 1, kDiscBlocks = 2 };
+
+// One refill's disc tries: kTries points (x, y) in [-1, 1)^2 from 32-bit words, try t taking x
+// from word 16 (t / 8) + t % 8 and y from the word eight after it (groups of eight tries, one
+// AVX-512 register each).
+struct DiscTries {
+  alignas(64) std::array<std::uint32_t, 2 * BatchedRng::kTries> word;
+};
+void draw_tries(const BlockStream& key, Kind kind, std::uint64_t refill, DiscTries& tries) {
+  constexpr std::size_t kCalls = 2 * BatchedRng::kTries / (4 * kBlocksPerCall);
+  for (std::size_t c = 0; c < kCalls; ++c)
+    random_blocks(key, kind, (refill * kCalls + c) * kBlocksPerCall,
+                  tries.word.data() + 4 * kBlocksPerCall * c);
+}
+constexpr double kCoordinate = 0x1.0p-31;  // int32 -> [-1, 1)
+
+}  // namespace
+
+void BatchedRng::refill_words() {
+  constexpr std::size_t kCalls = 2 * kWords / (4 * kBlocksPerCall);
+  alignas(64) std::array<std::uint32_t, 4 * kBlocksPerCall> block;
+  for (std::size_t c = 0; c < kCalls; ++c) {
+    random_blocks(key_, kWordBlocks, (word_refills_ * kCalls + c) * kBlocksPerCall, block.data());
+    for (std::size_t w = 0; w < 2 * kBlocksPerCall; ++w)
+      words_[2 * kBlocksPerCall * c + w] =
+          static_cast<std::uint64_t>(block[2 * w]) << 32 | block[2 * w + 1];
+  }
+  ++word_refills_;
+  next_word_ = 0;
+}
+
+#ifdef GRANULAR_AVX512_RNG
+namespace {
+// The eight tries of group g: coordinates, squared radius s = fma(x, x, y y), and the accepted
+// lanes 0 < s < 1.
+struct TryGroup {
+  __m512d x, y, s;
+  __mmask8 inside;
+};
+TryGroup try_group(const DiscTries& tries, std::size_t g) {
+  const auto* w = reinterpret_cast<const __m256i*>(tries.word.data() + 16 * g);
+  const __m512d scale = _mm512_set1_pd(kCoordinate);
+  TryGroup t;
+  t.x = _mm512_mul_pd(_mm512_cvtepi32_pd(_mm256_load_si256(w)), scale);
+  t.y = _mm512_mul_pd(_mm512_cvtepi32_pd(_mm256_load_si256(w + 1)), scale);
+  t.s = _mm512_fmadd_pd(t.x, t.x, _mm512_mul_pd(t.y, t.y));
+  t.inside = _mm512_cmp_pd_mask(t.s, _mm512_set1_pd(1.0), _CMP_LT_OQ) &
+             _mm512_cmp_pd_mask(t.s, _mm512_setzero_pd(), _CMP_GT_OQ);
+  return t;
+}
+// The accepted lanes, packed, then stored as a whole register: a compress straight to memory is
+// microcoded on AMD's Zen 4 and several times slower. Group g writes at most to index 16 (g + 1)
+// of the normals and 8 (g + 1) of the discs, inside the buffers.
+void store_compressed(double* out, __mmask8 keep, __m512d v) {
+  _mm512_storeu_pd(out, _mm512_maskz_compress_pd(keep, v));
+}
+
+// sqrt(-2 ln s / s) by Newton's iterations on the 14-bit estimates of 1/s and 1/sqrt(q): two
+// iterations each give full precision, and unlike a vector division and square root (about 40
+// cycles here, one after the other) they pipeline. Accurate to a few ulp.
+__m512d polar_factor(__m512d s, __m512d log_s) {
+  const __m512d one = _mm512_set1_pd(1.0);
+  __m512d inv = _mm512_rcp14_pd(s);
+  for (int k = 0; k < 2; ++k) inv = _mm512_fmadd_pd(inv, _mm512_fnmadd_pd(s, inv, one), inv);
+  const __m512d q = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(-2.0), log_s), inv);
+  __m512d r = _mm512_rsqrt14_pd(q);  // r <- r (3 - q r^2) / 2
+  for (int k = 0; k < 2; ++k)
+    r = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(0.5), r),
+                      _mm512_fnmadd_pd(_mm512_mul_pd(q, r), r, _mm512_set1_pd(3.0)));
+  return _mm512_mul_pd(q, r);
+}
+}  // namespace
+
+void BatchedRng::refill_normals() {
+  DiscTries tries;
+  draw_tries(key_, kNormalBlocks, normal_refills_++, tries);
+  // The logarithms first: with the library calls out of the second loop, its groups are
+  // straight-line code that the core overlaps.
+  constexpr std::size_t kGroups = kTries / 8;
+  alignas(64) std::array<double, kTries> log_s;
+  for (std::size_t g = 0; g < kGroups; ++g)
+    _mm512_store_pd(&log_s[8 * g], _ZGVeN8v_log(try_group(tries, g).s));
+  std::size_t n = 0;
+  for (std::size_t g = 0; g < kGroups; ++g) {
+    const TryGroup t = try_group(tries, g);
+    const __m512d f = polar_factor(t.s, _mm512_load_pd(&log_s[8 * g]));
+    const auto accepted = static_cast<std::size_t>(__builtin_popcount(t.inside));
+    store_compressed(&normals_[n], t.inside, _mm512_mul_pd(t.x, f));
+    store_compressed(&normals_[n + accepted], t.inside, _mm512_mul_pd(t.y, f));
+    n += 2 * accepted;
+  }
+  next_normal_ = 0;
+  normals_end_ = n;
+}
+
+void BatchedRng::refill_discs() {
+  DiscTries tries;
+  draw_tries(key_, kDiscBlocks, disc_refills_++, tries);
+  std::size_t n = 0;
+  for (std::size_t g = 0; g < kTries / 8; ++g) {
+    const TryGroup t = try_group(tries, g);
+    store_compressed(&disc_x_[n], t.inside, t.x);
+    store_compressed(&disc_y_[n], t.inside, t.y);
+    store_compressed(&disc_s_[n], t.inside, t.s);
+    n += static_cast<std::size_t>(__builtin_popcount(t.inside));
+  }
+  next_disc_ = 0;
+  discs_end_ = n;
+}
+#else
+namespace {
+// The scalar form of the same tries, in the same order.
+template <class Visit>
+void for_each_inside(const DiscTries& tries, Visit visit) {
+  for (std::size_t g = 0; g < BatchedRng::kTries / 8; ++g) {
+    std::array<double, 8> x, y, s;
+    std::array<bool, 8> inside;
+    for (std::size_t l = 0; l < 8; ++l) {
+      x[l] = static_cast<std::int32_t>(tries.word[16 * g + l]) * kCoordinate;
+      y[l] = static_cast<std::int32_t>(tries.word[16 * g + 8 + l]) * kCoordinate;
+      s[l] = std::fma(x[l], x[l], y[l] * y[l]);
+      inside[l] = s[l] < 1.0 && s[l] > 0.0;
+    }
+    visit(x, y, s, inside);
   }
 }
 }  // namespace
 
-void BatchedRng::refill_words() {
-  PhiloxLanes lanes;
-  // Each counter gives two 64-bit words.
-  for (std::size_t out = 0; out < kBlock; out += 2 * kPhiloxLanes) {
-    set_counters(lanes, word_blocks_, Kind::kWords, stream_);
-    word_blocks_ += kPhiloxLanes;
-    philox_lanes(key0_, key1_, lanes);
-    for (std::size_t l = 0; l < kPhiloxLanes; ++l) {
-      words_[out + 2 * l] = static_cast<std::uint64_t>(lanes.word[0][l]) << 32 | lanes.word[1][l];
-      words_[out + 2 * l + 1] =
-          static_cast<std::uint64_t>(lanes.word[2][l]) << 32 | lanes.word[3][l];
-    }
-  }
-  next_word_ = 0;
+void BatchedRng::refill_normals() {
+  DiscTries tries;
+  draw_tries(key_, kNormalBlocks, normal_refills_++, tries);
+  std::size_t n = 0;
+  for_each_inside(tries, [&](const auto& x, const auto& y, const auto& s, const auto& inside) {
+    std::array<double, 8> f;
+    for (std::size_t l = 0; l < 8; ++l)
+      f[l] = inside[l] ? std::sqrt(-2.0 * std::log(s[l]) / s[l]) : 0.0;
+    for (std::size_t l = 0; l < 8; ++l)
+      if (inside[l]) normals_[n++] = x[l] * f[l];
+    for (std::size_t l = 0; l < 8; ++l)
+      if (inside[l]) normals_[n++] = y[l] * f[l];
+  });
+  next_normal_ = 0;
+  normals_end_ = n;
 }
 
-void BatchedRng::refill_normals() {
-  PhiloxLanes lanes;
-  constexpr double kUnit = 0x1.0p-53;
-  // Each counter gives one Box-Muller pair: u1 in (0, 1) from words 0-1, u2 in [0, 1) from 2-3;
-  // lane l's pair lands at out + l and out + kPhiloxLanes + l.
-  for (std::size_t out = 0; out < kBlock; out += 2 * kPhiloxLanes) {
-    set_counters(lanes, normal_blocks_, Kind::kNormals, stream_);
-    normal_blocks_ += kPhiloxLanes;
-    philox_lanes(key0_, key1_, lanes);
-    alignas(64) std::array<double, kPhiloxLanes> u1, u2;
-    for (std::size_t l = 0; l < kPhiloxLanes; ++l) {
-      u1[l] = (static_cast<double>(top53(lanes.word[0][l], lanes.word[1][l])) + 0.5) * kUnit;
-      u2[l] = static_cast<double>(top53(lanes.word[2][l], lanes.word[3][l])) * kUnit;
-    }
-#ifdef GRANULAR_AVX512_RNG
-    for (std::size_t g = 0; g < kPhiloxLanes; g += 8) {
-      const __m512d radius =
-          _mm512_sqrt_pd(_mm512_mul_pd(_mm512_set1_pd(-2.0), _ZGVeN8v_log(_mm512_load_pd(&u1[g]))));
-      const __m512d angle =
-          _mm512_mul_pd(_mm512_set1_pd(2.0 * std::numbers::pi), _mm512_load_pd(&u2[g]));
-      _mm512_store_pd(&normals_[out + g], _mm512_mul_pd(radius, _ZGVeN8v_cos(angle)));
-      _mm512_store_pd(&normals_[out + kPhiloxLanes + g],
-                      _mm512_mul_pd(radius, _ZGVeN8v_sin(angle)));
-    }
-#else
-    for (std::size_t l = 0; l < kPhiloxLanes; ++l) {
-      const double radius = std::sqrt(-2.0 * std::log(u1[l]));
-      const double angle = 2.0 * std::numbers::pi * u2[l];
-      normals_[out + l] = radius * std::cos(angle);
-      normals_[out + kPhiloxLanes + l] = radius * std::sin(angle);
-    }
-#endif
-  }
-  next_normal_ = 0;
+void BatchedRng::refill_discs() {
+  DiscTries tries;
+  draw_tries(key_, kDiscBlocks, disc_refills_++, tries);
+  std::size_t n = 0;
+  for_each_inside(tries, [&](const auto& x, const auto& y, const auto& s, const auto& inside) {
+    for (std::size_t l = 0; l < 8; ++l)
+      if (inside[l]) disc_x_[n] = x[l], disc_y_[n] = y[l], disc_s_[n] = s[l], ++n;
+  });
+  next_disc_ = 0;
+  discs_end_ = n;
 }
+#endif
 
 }  // namespace granular

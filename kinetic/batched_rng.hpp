@@ -1,13 +1,16 @@
-// Random numbers for the hot loops, made 32 counters at a time: Philox4x32-10 on AVX-512 lanes
-// where the build targets it, Random123's scalar Philox4x32 otherwise. The bits are the same on
-// both paths (tests/unit/test_batched_rng.cpp checks them against Random123), so the MD kicks
-// made here are the kicks of rng.hpp's kick_block, bit for bit, at about a fifth of the cost.
+// Random numbers for the hot loops. The MD kicks: Philox4x32-10, 32 counters at a time, on
+// AVX-512 lanes where the build targets it, Random123's scalar Philox4x32 otherwise. The bits
+// are the same on both paths (tests/unit/test_batched_rng.cpp checks them against Random123), so
+// the MD kicks made here are the kicks of rng.hpp's kick_block, bit for bit, at about a fifth of
+// the cost. The serial DSMC stream (BatchedRng) draws on the cheaper ARS blocks instead.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
 
+#include "ars_blocks.hpp"
 #include "rng.hpp"
 
 namespace granular {
@@ -27,37 +30,72 @@ void philox_lanes(std::uint32_t key0, std::uint32_t key1, PhiloxLanes& lanes);
 // one step: out.word[k][l] for particle tags[l], k = 0, 1, 2.
 void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags, PhiloxLanes& out);
 
-// A sequential stream of uniforms, 64-bit words and standard normals for serial Monte Carlo
-// (DSMC), refilled in blocks. Each block is a pure function of (seed, stream, block index, kind),
-// so a run is reproducible; words are identical on every path, normals to rounding (Box-Muller
-// through glibc's vector log/sin/cos on AVX-512, through std::log/cos/sin otherwise).
+// A sequential stream of uniforms, 64-bit words, standard normals and points in the unit disc
+// for serial Monte Carlo (DSMC), refilled in blocks from ars_blocks.hpp. Each refill is a pure
+// function of (seed, stream, refill index, kind), so a run is reproducible. Words and disc points
+// are identical on every path; normals to rounding (glibc's vector log on AVX-512, std::log
+// otherwise).
 class BatchedRng {
  public:
-  static constexpr std::size_t kBlock = 512;  // values made per refill
+  static constexpr std::size_t kWords = 512;                     // 64-bit words per refill
+  static constexpr std::size_t kTries = 2 * 2 * kBlocksPerCall;  // disc tries per refill
 
   BatchedRng(std::uint64_t seed, Stream stream);
 
   std::uint64_t bits() {
-    if (next_word_ == kBlock) refill_words();
+    if (next_word_ == kWords) refill_words();
     return words_[next_word_++];
   }
   double uniform() { return to_unit(bits()); }  // [0, 1), 53 bits
-  // Box-Muller from two 53-bit uniforms: exact in distribution to within rounding, tails
-  // included (|z| reaches 8.6).
+  // Marsaglia's polar method from a point (x, y) of the unit disc, both outputs used:
+  // z = (x, y) sqrt(-2 ln s / s), s = x^2 + y^2. The coordinates have 32 random bits, so s
+  // reaches 2^-62 and |z| reaches 9.3: the tails are those of the normal law.
   double normal() {
-    if (next_normal_ == kBlock) refill_normals();
+    if (next_normal_ == normals_end_) refill_normals();
     return normals_[next_normal_++];
+  }
+  // n normals into out: the same values as n calls of normal().
+  void normals(double* out, std::size_t n) {
+    while (n > 0) {
+      if (next_normal_ == normals_end_) refill_normals();
+      const std::size_t take = std::min(n, normals_end_ - next_normal_);
+      std::copy_n(&normals_[next_normal_], take, out);
+      next_normal_ += take, out += take, n -= take;
+    }
+  }
+  // n disc points into x, y, s: the same as n calls of disc().
+  void discs(double* x, double* y, double* s, std::size_t n) {
+    while (n > 0) {
+      if (next_disc_ == discs_end_) refill_discs();
+      const std::size_t take = std::min(n, discs_end_ - next_disc_);
+      std::copy_n(&disc_x_[next_disc_], take, x);
+      std::copy_n(&disc_y_[next_disc_], take, y);
+      std::copy_n(&disc_s_[next_disc_], take, s);
+      next_disc_ += take, x += take, y += take, s += take, n -= take;
+    }
+  }
+  // A point uniform in the unit disc with its squared radius s, 0 < s < 1.
+  struct DiscPoint {
+    double x, y, s;
+  };
+  DiscPoint disc() {
+    if (next_disc_ == discs_end_) refill_discs();
+    const std::size_t k = next_disc_++;
+    return {disc_x_[k], disc_y_[k], disc_s_[k]};
   }
 
  private:
   void refill_words();
   void refill_normals();
+  void refill_discs();
 
-  std::uint32_t key0_, key1_, stream_;
-  std::uint64_t word_blocks_ = 0, normal_blocks_ = 0;
-  std::size_t next_word_ = kBlock, next_normal_ = kBlock;
-  alignas(64) std::array<std::uint64_t, kBlock> words_{};
-  alignas(64) std::array<double, kBlock> normals_{};
+  BlockStream key_;
+  std::uint64_t word_refills_ = 0, normal_refills_ = 0, disc_refills_ = 0;
+  std::size_t next_word_ = kWords, next_normal_ = 0, normals_end_ = 0;
+  std::size_t next_disc_ = 0, discs_end_ = 0;
+  alignas(64) std::array<std::uint64_t, kWords> words_{};
+  alignas(64) std::array<double, 2 * kTries> normals_{};
+  alignas(64) std::array<double, kTries> disc_x_{}, disc_y_{}, disc_s_{};
 };
 
 }  // namespace granular

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -9,11 +10,10 @@
 #include "batched_rng.hpp"
 #include "binary_collision.hpp"
 #include "collision_map.hpp"
+#include "dsmc_candidates.hpp"
 
 namespace granular::kinetic {
 namespace {
-
-using Vec = std::array<double, 3>;
 
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument(what);
@@ -23,38 +23,16 @@ double enskog_dilute(double n, double sigma, double T) {
   return 4.0 * std::sqrt(std::numbers::pi) * n * sigma * sigma * std::sqrt(T);
 }
 
-// The gas: one 32-byte record per molecule (velocity, and the step up to which its noise has
-// been applied), so that a candidate touches one cache line per molecule.
-struct Molecule {
-  Vec v;
-  std::int64_t noise_step = 0;
-};
-
+// The gas and the widths of its pending noise.
 struct Gas {
   std::vector<Molecule> m;
-  double noise_per_step = 0;    // xi^2 dt: the variance of one step's kick per component
-  std::vector<double> kick_sd;  // sqrt(k xi^2 dt) for the common small k: no square root there
+  NoiseWidths widths{0.0};
 
-  void set_noise(double variance_per_step) {
-    noise_per_step = variance_per_step;
-    kick_sd.resize(1024);
-    for (std::size_t k = 0; k < kick_sd.size(); ++k)
-      kick_sd[k] = std::sqrt(noise_per_step * static_cast<double>(k));
-  }
-
-  // Applies a molecule's pending noise up to `step`: the sum of (step - last) independent
-  // Gaussian kicks is one Gaussian of variance (step - last) xi^2 dt. Collisions and every
-  // observable depend on velocity differences only, so the paper's removal of the mean kick
-  // (a common shift of all velocities) is implicit: temperatures and moments are measured
-  // relative to the mean, which keeps the (N-1)/N heating factor exactly.
+  // Brings a molecule's noise up to date (at a sample: every molecule).
   void catch_up(Molecule& a, std::int64_t step, BatchedRng& rng) const {
-    const std::int64_t pending = step - a.noise_step;
-    if (pending <= 0) return;
-    const double s = pending < static_cast<std::int64_t>(kick_sd.size())
-                         ? kick_sd[static_cast<std::size_t>(pending)]
-                         : std::sqrt(noise_per_step * static_cast<double>(pending));
-    for (double& c : a.v) c += s * rng.normal();
-    a.noise_step = step;
+    if (step == a.noise_step) return;
+    const std::array<double, 3> z = {rng.normal(), rng.normal(), rng.normal()};
+    widths.catch_up(a, step, z.data(), 1);
   }
 };
 
@@ -69,37 +47,6 @@ VelocityMoments relative_moments(const std::vector<Molecule>& gas, Vec& mean) {
     m.add(dx * dx + dy * dy + dz * dz);
   }
   return m;
-}
-
-// A point uniform in the unit disc, by rejection from the square (acceptance pi/4); with its
-// squared radius. Cheaper than a sine and a cosine.
-std::array<double, 3> disc_point(BatchedRng& rng) {
-  double x, y, s;
-  do {
-    x = 2.0 * rng.uniform() - 1.0;
-    y = 2.0 * rng.uniform() - 1.0;
-    s = x * x + y * y;
-  } while (s >= 1.0 || s == 0.0);
-  return {x, y, s};
-}
-
-// The collision normal n has pdf proportional to n.g on the hemisphere around g: the direction
-// of m = g/|g| + u, for u a uniform unit vector, has exactly that (Lambertian) law. m is left
-// unnormalised: the impulse (1+e)/2 (n.g) n = (1+e)/2 (m.g) m / |m|^2 needs no square root.
-// Returns the kinetic energy lost.
-double collide(const InelasticHardSpheres& rule, Vec& vi, Vec& vj, const Vec& g, double gabs,
-               BatchedRng& rng) {
-  // u by Marsaglia's (1972) map of the unit disc onto the sphere.
-  const auto [x, y, s] = disc_point(rng);
-  const double r = 2.0 * std::sqrt(1.0 - s);
-  const double inv_g = 1.0 / gabs;
-  Vec m = {g[0] * inv_g + r * x, g[1] * inv_g + r * y, g[2] * inv_g + 1.0 - 2.0 * s};
-  double m2 = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
-  if (m2 < 1e-24) m = {g[0] * inv_g, g[1] * inv_g, g[2] * inv_g}, m2 = 1;  // measure-zero antipode
-  const double gm = m[0] * g[0] + m[1] * g[1] + m[2] * g[2];
-  const double impulse = 0.5 * (1.0 + rule.e) * gm / m2;
-  for (int a = 0; a < 3; ++a) vi[a] -= impulse * m[a], vj[a] += impulse * m[a];
-  return 0.25 * (1.0 - rule.e * rule.e) * gm * gm / m2;  // reduced mass 1/2
 }
 
 // The frictional grains' true collision from the tabulated map: b with pdf ~ b on [0, R2), a
@@ -117,7 +64,7 @@ double collide(const CollisionMap& map, Vec& vi, Vec& vj, const Vec& g, double g
   const Vec e2 = {u[1] * e1[2] - u[2] * e1[1], u[2] * e1[0] - u[0] * e1[2],
                   u[0] * e1[1] - u[1] * e1[0]};
   // A uniform azimuth as (cos 2a, sin 2a) of the disc point's angle a: no trigonometry.
-  const auto [x, y, s] = disc_point(rng);
+  const auto [x, y, s] = rng.disc();
   const double cp = (x * x - y * y) / s, sp = 2.0 * x * y / s;
   const auto c = map.exit_fractions(gabs, b);
   Vec g_new;
@@ -172,50 +119,39 @@ double predicted_steady_temperature(const DsmcParams& p) {
   return std::pow(heating / k, 2.0 / 3.0);
 }
 
-// One step's collisions by Bird's no-time-counter selection. Candidate pairs are drawn
-// kPrefetch ahead of their test and their two records prefetched, which hides the cache misses
-// of random access at large N (the pair draws do not depend on the gas, so this changes nothing
-// but timing).
-struct StepCollisions {
-  double lost = 0;
-  std::int64_t accepted = 0;
-};
+// One step's collisions by Bird's no-time-counter selection, chunk by chunk
+// (dsmc_candidates.hpp).
+StepCollisions collide_chunk(Gas& gas, const CandidateChunk& chunk, std::int64_t step,
+                             bool lazy_noise, const InelasticHardSpheres& rule,
+                             AcceptanceBound& bound, BatchedRng& rng) {
+  const auto kernel =
+      avx512_candidates_available() ? CandidateKernel::kAvx512 : CandidateKernel::kScalar;
+  return collide_ihs_chunk(gas.m, chunk, step, lazy_noise, gas.widths, rule.e, bound, rng, kernel);
+}
+StepCollisions collide_chunk(Gas& gas, const CandidateChunk& chunk, std::int64_t step,
+                             bool lazy_noise, const CollisionMap& map, AcceptanceBound& bound,
+                             BatchedRng& rng) {
+  StepCollisions out;
+  candidate_loop(gas.m, chunk, 0, chunk.count, step, lazy_noise, gas.widths, bound, out,
+                 [&](Vec& vi, Vec& vj, const Vec& g, double g2) {
+                   return collide(map, vi, vj, g, std::sqrt(g2), rng);
+                 });
+  return out;
+}
 
 template <class Rule>
 StepCollisions collide_candidates(Gas& gas, std::int64_t candidates, std::int64_t step,
-                                  bool lazy_noise, const Rule& rule, double& g_max,
-                                  std::int64_t& g_max_updates, BatchedRng& rng,
-                                  BatchedRng& noise_rng) {
-  constexpr std::int64_t kPrefetch = 8;
-  const std::uint64_t N = gas.m.size();
-  std::array<std::array<std::uint32_t, 2>, kPrefetch> ahead;
-  auto draw = [&](std::int64_t slot) {
-    // Two independent indices from one 64-bit word by multiply-shift (bias < N / 2^32).
-    const std::uint64_t bits = rng.bits();
-    const auto i = static_cast<std::uint32_t>(((bits >> 32) * N) >> 32);
-    auto j = static_cast<std::uint32_t>(((bits & 0xffffffffull) * (N - 1)) >> 32);
-    if (j >= i) ++j;
-    ahead[static_cast<std::size_t>(slot % kPrefetch)] = {i, j};
-    __builtin_prefetch(&gas.m[i], 1);
-    __builtin_prefetch(&gas.m[j], 1);
-  };
-  for (std::int64_t c = 0; c < std::min(kPrefetch, candidates); ++c) draw(c);
+                                  bool lazy_noise, const Rule& rule, AcceptanceBound& bound,
+                                  BatchedRng& rng, BatchedRng& noise_rng, CandidateChunk& chunk) {
   StepCollisions out;
-  for (std::int64_t c = 0; c < candidates; ++c) {
-    const auto [i, j] = ahead[static_cast<std::size_t>(c % kPrefetch)];
-    if (c + kPrefetch < candidates) draw(c + kPrefetch);
-    Molecule& a = gas.m[i];
-    Molecule& b = gas.m[j];
-    if (lazy_noise) gas.catch_up(a, step, noise_rng), gas.catch_up(b, step, noise_rng);
-    const Vec g = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
-    // Compared squared, so that a rejected candidate (three in four) takes no square root.
-    const double g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-    if (g2 > g_max * g_max) g_max = std::sqrt(g2), ++g_max_updates;
-    const double threshold = rng.uniform() * g_max;
-    if (threshold * threshold < g2) {
-      out.lost += collide(rule, a.v, b.v, g, std::sqrt(g2), rng);
-      ++out.accepted;
-    }
+  for (std::int64_t done = 0; done < candidates;) {
+    const auto count =
+        static_cast<std::size_t>(std::min<std::int64_t>(CandidateChunk::kSize, candidates - done));
+    chunk.draw(count, gas.m.size(), lazy_noise, rng, noise_rng);
+    const StepCollisions part = collide_chunk(gas, chunk, step, lazy_noise, rule, bound, rng);
+    out.lost += part.lost;
+    out.accepted += part.accepted;
+    done += static_cast<std::int64_t>(count);
   }
   return out;
 }
@@ -237,7 +173,7 @@ void apply_step_kicks(Gas& gas, DsmcHeating heating, BatchedRng& noise_rng, std:
   // Fixed energy: scale the mean-free kicks to their expected sum of squares 3(N-1).
   const double scale =
       heating == DsmcHeating::kWhiteNoiseFixedEnergy ? std::sqrt(3.0 * (N - 1.0) / w2) : 1.0;
-  const double amplitude = std::sqrt(gas.noise_per_step) * scale;
+  const double amplitude = std::sqrt(gas.widths.per_step) * scale;
   for (std::size_t i = 0; i < gas.m.size(); ++i)
     for (int a = 0; a < 3; ++a) gas.m[i].v[a] += amplitude * w[i][a];
 }
@@ -275,11 +211,11 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   for (Molecule& u : gas.m)
     for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
   const bool lazy_noise = p.heating == DsmcHeating::kWhiteNoise;
-  gas.set_noise(heated ? p.xi * p.xi * dt : 0.0);
+  gas.widths = NoiseWidths(heated ? p.xi * p.xi * dt : 0.0);
   const double reference_energy = 1.5 * static_cast<double>(N) * p.temperature;
 
   // The acceptance bound, raised whenever a faster pair appears.
-  double g_max = p.initial_g_max > 0 ? p.initial_g_max : 6.0 * std::sqrt(2.0 * T_start);
+  AcceptanceBound bound{p.initial_g_max > 0 ? p.initial_g_max : 6.0 * std::sqrt(2.0 * T_start)};
   double carry = 0;
   const std::int64_t steps = std::llround(p.time / p.dt);
   const std::int64_t burn_steps = std::llround(p.burn_in / p.dt);
@@ -292,15 +228,16 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   std::vector<double> counts(kBins, 0.0);
   double counted = 0;
   std::vector<Vec> kicks(lazy_noise || !heated ? 0 : N);
+  const auto chunk = std::make_unique<CandidateChunk>();
 
   for (std::int64_t step = 1; step <= steps; ++step) {
     // Bird's no-time-counter: candidates = (1/2) N (N-1) pi sigma^2 g_max dt / V, each accepted
     // with probability g/g_max; the fractional part carries over.
-    const double expected = 0.5 * N * (N - 1.0) * cross_section * g_max * dt / volume + carry;
+    const double expected = 0.5 * N * (N - 1.0) * cross_section * bound.g_max * dt / volume + carry;
     const auto candidates = static_cast<std::int64_t>(expected);
     carry = expected - static_cast<double>(candidates);
-    const auto [lost, accepted] = collide_candidates(gas, candidates, step, lazy_noise, rule, g_max,
-                                                     out.g_max_updates, rng, noise_rng);
+    const auto [lost, accepted] =
+        collide_candidates(gas, candidates, step, lazy_noise, rule, bound, rng, noise_rng, *chunk);
     out.candidates += candidates;
     out.collisions += accepted;
     energy -= lost;
@@ -321,7 +258,7 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
         for (double& c : u.v) c *= s;
         v2_max = std::max(v2_max, u.v[0] * u.v[0] + u.v[1] * u.v[1] + u.v[2] * u.v[2]);
       }
-      g_max = std::min(g_max * s, 2.0 * std::sqrt(v2_max));
+      bound.g_max = std::min(bound.g_max * s, 2.0 * std::sqrt(v2_max));
       energy = reference_energy;
     }
     if (step % sample_steps == 0) {
@@ -339,13 +276,15 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
       if (step > burn_steps) {
         a2s.push_back(s.a2), a3s.push_back(s.a3), a4s.push_back(s.a4),
             Ts_samples.push_back(m.temperature());
-        const double scale = 1.0 / std::sqrt(2.0 * m.temperature());
+        // The velocities are relative to the mean by now. Bin k of c = v / sqrt(2T) covers
+        // [-kCMax + k w, -kCMax + (k+1) w) with w = 2 kCMax / kBins.
+        const double to_bin = kBins / (2 * kCMax * std::sqrt(2.0 * m.temperature()));
         for (const Molecule& u : gas.m)
-          for (int a = 0; a < 3; ++a) {
-            const double k = std::floor(((u.v[a] - mean[a]) * scale + kCMax) / (2 * kCMax / kBins));
+          for (const double c : u.v) {
+            const double k = c * to_bin + kBins / 2.0;
             if (k >= 0 && k < kBins) counts[static_cast<std::size_t>(k)] += 1;
-            counted += 1;
           }
+        counted += 3.0 * static_cast<double>(N);
       }
     }
   }
@@ -353,7 +292,8 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   out.a3 = block_average(a3s);
   out.a4 = block_average(a4s);
   out.temperature = block_average(Ts_samples);
-  out.g_max = g_max;
+  out.g_max = bound.g_max;
+  out.g_max_updates = bound.updates;
   const double T = out.temperature.value;
   out.collision_rate =
       2.0 * static_cast<double>(collisions_after_burn) / (static_cast<double>(N) * time_after_burn);
@@ -384,7 +324,7 @@ DsmcResult run_dsmc(const DsmcParams& p, const CollisionMap& map) {
 double collide_pair(const InelasticHardSpheres& rule, Vec& vi, Vec& vj, std::uint64_t seed) {
   BatchedRng rng(seed, Stream::kDsmcCollisions);
   const Vec g = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
-  return collide(rule, vi, vj, g, std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]), rng);
+  return collide_ihs(rule.e, vi, vj, g, norm2(g), rng.disc());
 }
 
 }  // namespace granular::kinetic

@@ -21,6 +21,7 @@ granular_test(test_md_hard_cases unit unit/test_md_hard_cases.cpp)
 granular_test(test_cooling_ode unit unit/test_cooling_ode.cpp)
 granular_test(test_sonine_estimator unit unit/test_sonine_estimator.cpp)
 granular_test(test_batched_rng unit unit/test_batched_rng.cpp)
+granular_test(test_dsmc_candidates unit unit/test_dsmc_candidates.cpp)
 
 # The sanitizer preset builds the unit tier only (GRANULAR_UNIT_TESTS_ONLY), to keep CI short.
 if(GRANULAR_UNIT_TESTS_ONLY)

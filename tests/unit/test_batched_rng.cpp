@@ -1,9 +1,14 @@
-// The batched generator against Random123's scalar Philox4x32-10: the same bits on every build
-// path (AVX-512 or scalar), the MD kicks unchanged, and normals that are standard normals.
+// The batched generators against Random123: the MD kicks' Philox4x32-10 and the serial streams'
+// ARS-4x32-7 give the same bits on every build path (AVX-512, VAES or scalar), and the normals
+// are standard normals.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <vector>
+
+#include <Random123/ars.h>
 
 #include "batched_rng.hpp"
 
@@ -55,31 +60,71 @@ TEST(BatchedRng, StreamsAreReproducibleAndDistinct) {
   EXPECT_EQ(same_as_other_stream, 0);
 }
 
-// The normals are Box-Muller of the documented counters: recomputed here with the scalar
-// Philox and std::log/cos/sin. libmvec's log, cos and sin are within 4 ulp, so |z| <= 9 agrees
-// to 1e-13 absolute.
-TEST(BatchedRng, NormalsAreBoxMullerOfTheirCounters) {
-  const std::uint64_t seed = 0xfeedbeef12ull;
-  BatchedRng rng(seed, Stream::kDsmcNoise);
-  for (std::uint64_t block = 0; block < 2 * BatchedRng::kBlock; block += 2 * kPhiloxLanes)
-    for (std::size_t slot = 0; slot < 2 * kPhiloxLanes; ++slot) {
-      const double z = rng.normal();
-      const std::uint64_t counter = block / 2 + slot % kPhiloxLanes;
-      const r123::Philox4x32::ctr_type ctr = {{static_cast<std::uint32_t>(counter),
-                                               static_cast<std::uint32_t>(counter >> 32), 1,
-                                               static_cast<std::uint32_t>(Stream::kDsmcNoise)}};
-      const auto w = r123::Philox4x32{}(
-          ctr, {{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)}});
-      const auto top53 = [](std::uint32_t hi, std::uint32_t lo) {
-        return static_cast<double>((static_cast<std::uint64_t>(hi) << 21) | (lo >> 11));
-      };
-      const double u1 = (top53(w.v[0], w.v[1]) + 0.5) * 0x1.0p-53;
-      const double u2 = top53(w.v[2], w.v[3]) * 0x1.0p-53;
-      const double radius = std::sqrt(-2.0 * std::log(u1)), angle = 2 * std::numbers::pi * u2;
-      const double expected =
-          slot < kPhiloxLanes ? radius * std::cos(angle) : radius * std::sin(angle);
-      ASSERT_NEAR(z, expected, 1e-13) << "block " << block << " slot " << slot;
+#if R123_USE_AES_NI
+// The serial streams' blocks are Random123's ARS-4x32-7 of the documented counter and key, on
+// the VAES path as on the AES-NI path.
+TEST(BatchedRng, BlocksAreRandom123Ars) {
+  const BlockStream key = {0x89abcdefu, 0x01234567u, 11};
+  for (const std::uint64_t first : {0ull, 96ull, (1ull << 40) + 32}) {
+    std::array<std::uint32_t, 4 * kBlocksPerCall> out;
+    random_blocks(key, 2, first, out.data());
+    for (std::size_t b = 0; b < kBlocksPerCall; ++b) {
+      const std::uint64_t index = first + b;
+      const r123::ARS4x32::ctr_type ctr = {
+          {static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(index >> 32), 2, 0}};
+      const auto expected = r123::ARS4x32{}(ctr, {{key.seed_low, key.seed_high, key.stream, 0}});
+      for (int w = 0; w < 4; ++w) ASSERT_EQ(out[4 * b + w], expected.v[w]) << "block " << b;
     }
+  }
+  EXPECT_NE(std::string(random_blocks_engine()).find("ARS"), std::string::npos);
+}
+#endif
+
+// The normals and disc points are the polar method on the documented tries, recomputed here from
+// random_blocks with std::log: try t of a refill takes x from word 16 (t / 8) + t % 8 of its
+// blocks and y from the word eight after; each group of eight tries gives its accepted x-normals,
+// then its y-normals. libmvec's log is within 4 ulp, so |z| <= 10 agrees to 1e-13 absolute.
+TEST(BatchedRng, NormalsAndDiscsArePolarOfTheirBlocks) {
+  const std::uint64_t seed = 0xfeedbeef12ull;
+  const BlockStream key = {static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+                           static_cast<std::uint32_t>(Stream::kDsmcNoise)};
+  BatchedRng rng(seed, Stream::kDsmcNoise);
+  constexpr std::size_t kCalls = 2 * BatchedRng::kTries / (4 * kBlocksPerCall);
+  std::size_t normals = 0, discs = 0;
+  for (const std::uint32_t kind : {1u, 2u})
+    for (std::uint64_t refill = 0; refill < 3; ++refill) {
+      std::vector<std::uint32_t> words(2 * BatchedRng::kTries);
+      for (std::size_t c = 0; c < kCalls; ++c)
+        random_blocks(key, kind, (refill * kCalls + c) * kBlocksPerCall,
+                      words.data() + 4 * kBlocksPerCall * c);
+      for (std::size_t g = 0; g < BatchedRng::kTries / 8; ++g) {
+        std::vector<double> xs, ys;
+        for (std::size_t l = 0; l < 8; ++l) {
+          const double x = static_cast<std::int32_t>(words[16 * g + l]) * 0x1.0p-31;
+          const double y = static_cast<std::int32_t>(words[16 * g + 8 + l]) * 0x1.0p-31;
+          const double s = std::fma(x, x, y * y);
+          if (!(s > 0 && s < 1)) continue;
+          if (kind == 2) {
+            const auto d = rng.disc();
+            ASSERT_EQ(d.x, x);
+            ASSERT_EQ(d.y, y);
+            ASSERT_EQ(d.s, s);
+            ++discs;
+            continue;
+          }
+          const double f = std::sqrt(-2.0 * std::log(s) / s);
+          xs.push_back(x * f), ys.push_back(y * f);
+        }
+        for (const auto* zs : {&xs, &ys})
+          for (const double z : *zs) {
+            ASSERT_NEAR(rng.normal(), z, 1e-13) << "group " << g;
+            ++normals;
+          }
+      }
+    }
+  // Acceptance pi/4: 3 refills x 128 tries give about 302 discs and 603 normals.
+  EXPECT_GT(discs, 250u);
+  EXPECT_GT(normals, 500u);
 }
 
 // Moments of 4e6 normals. Standard errors (n = 4e6): mean 1/sqrt(n) = 5.0e-4; variance

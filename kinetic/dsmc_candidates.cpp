@@ -1,0 +1,228 @@
+// Built with -ffp-contract=off (kinetic/CMakeLists.txt): every fused multiply-add here is
+// written out, so that the scalar and the AVX-512 kernels perform the same operations in the
+// same order and give the same bits.
+#include "dsmc_candidates.hpp"
+
+#if defined(__AVX512F__) && defined(__AVX512CD__) && defined(__AVX512DQ__)
+#include <immintrin.h>
+// GCC 12.2 warns of its own _mm512_undefined_* placeholders inside these intrinsics (GCC PR
+// 105593, a false positive, judged at the call sites); this file has no uninitialised values.
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#define GRANULAR_AVX512_CANDIDATES 1
+#endif
+
+namespace granular::kinetic {
+
+NoiseWidths::NoiseWidths(double variance_per_step) : per_step(variance_per_step), table(1024) {
+  for (std::size_t k = 0; k < table.size(); ++k)
+    table[k] = std::sqrt(per_step * static_cast<double>(k));
+}
+
+void CandidateChunk::draw(std::size_t n, std::uint64_t particles, bool lazy_noise, BatchedRng& rng,
+                          BatchedRng& noise_rng) {
+  count = n;
+  for (std::size_t c = 0; c < n; ++c) {
+    // Two independent indices from one 64-bit word by multiply-shift (bias < N / 2^32).
+    const std::uint64_t bits = rng.bits();
+    const auto i = static_cast<std::uint32_t>(((bits >> 32) * particles) >> 32);
+    auto j = static_cast<std::uint32_t>(((bits & 0xffffffffull) * (particles - 1)) >> 32);
+    if (j >= i) ++j;
+    first[c] = i, second[c] = j;
+    acceptance[c] = rng.uniform();
+  }
+  if (lazy_noise)
+    for (auto& row : noise) noise_rng.normals(row.data(), n);
+}
+
+// The normal n has pdf proportional to n.g on the hemisphere around g: the direction of
+// m = g + |g| u, for u a uniform unit vector, has exactly that (Lambertian) law. m is left
+// unnormalised: the impulse (1+e)/2 (n.g) n = (1+e)/2 (m.g) m / |m|^2 needs one division and no
+// further square root. u is Marsaglia's (1972) map of the disc point onto the sphere.
+double collide_ihs(double e, Vec& vi, Vec& vj, const Vec& g, double g2, BatchedRng::DiscPoint d) {
+  const double gabs = std::sqrt(g2);
+  const double r = 2.0 * std::sqrt(1.0 - d.s) * gabs;
+  Vec m = {std::fma(r, d.x, g[0]), std::fma(r, d.y, g[1]), std::fma(gabs, 1.0 - 2.0 * d.s, g[2])};
+  double m2 = norm2(m);
+  if (m2 < 1e-24 * g2) m = g, m2 = g2;  // the measure-zero antipode
+  const double gm = dot(m, g);
+  const double q = gm / m2;
+  const double impulse = 0.5 * (1.0 + e) * q;
+  for (int a = 0; a < 3; ++a) vi[a] = std::fma(-impulse, m[a], vi[a]);
+  for (int a = 0; a < 3; ++a) vj[a] = std::fma(impulse, m[a], vj[a]);
+  return 0.25 * (1.0 - e * e) * gm * q;  // reduced mass 1/2
+}
+
+#ifdef GRANULAR_AVX512_CANDIDATES
+namespace {
+
+// Eight records, one per lane: the three velocity components and the noise step's bits.
+struct Records {
+  __m512d x, y, z, step;
+};
+
+Records load_records(const std::vector<Molecule>& gas, const std::uint32_t* index) {
+  auto pair = [&](int l) {
+    return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(gas[index[l]].v.data())),
+                              _mm256_load_pd(gas[index[l + 1]].v.data()), 1);
+  };
+  const __m512d r01 = pair(0), r23 = pair(2), r45 = pair(4), r67 = pair(6);
+  // [x0 x2 z0 z2 x1 x3 z1 z3] and [y0 y2 s0 s2 y1 y3 s1 s3], then the same for records 4-7.
+  const __m512d xz_low = _mm512_unpacklo_pd(r01, r23), ys_low = _mm512_unpackhi_pd(r01, r23);
+  const __m512d xz_high = _mm512_unpacklo_pd(r45, r67), ys_high = _mm512_unpackhi_pd(r45, r67);
+  const __m512i even = _mm512_setr_epi64(0, 4, 1, 5, 8, 12, 9, 13);
+  const __m512i odd = _mm512_setr_epi64(2, 6, 3, 7, 10, 14, 11, 15);
+  return {
+      _mm512_permutex2var_pd(xz_low, even, xz_high), _mm512_permutex2var_pd(ys_low, even, ys_high),
+      _mm512_permutex2var_pd(xz_low, odd, xz_high), _mm512_permutex2var_pd(ys_low, odd, ys_high)};
+}
+
+void store_records(std::vector<Molecule>& gas, const std::uint32_t* index, const Records& r) {
+  // (x, y) and (z, step) pairs of lanes 0 2 4 6 and 1 3 5 7, then whole records in 256 bits.
+  const __m512d xy_even = _mm512_unpacklo_pd(r.x, r.y), xy_odd = _mm512_unpackhi_pd(r.x, r.y);
+  const __m512d zs_even = _mm512_unpacklo_pd(r.z, r.step), zs_odd = _mm512_unpackhi_pd(r.z, r.step);
+  const __m512d low_even = _mm512_shuffle_f64x2(xy_even, zs_even, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m512d low_odd = _mm512_shuffle_f64x2(xy_odd, zs_odd, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m512d high_even = _mm512_shuffle_f64x2(xy_even, zs_even, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m512d high_odd = _mm512_shuffle_f64x2(xy_odd, zs_odd, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m512d records[4] = {_mm512_shuffle_f64x2(low_even, low_odd, _MM_SHUFFLE(2, 0, 2, 0)),
+                              _mm512_shuffle_f64x2(low_even, low_odd, _MM_SHUFFLE(3, 1, 3, 1)),
+                              _mm512_shuffle_f64x2(high_even, high_odd, _MM_SHUFFLE(2, 0, 2, 0)),
+                              _mm512_shuffle_f64x2(high_even, high_odd, _MM_SHUFFLE(3, 1, 3, 1))};
+  for (int k = 0; k < 4; ++k) {
+    _mm256_store_pd(gas[index[2 * k]].v.data(), _mm512_castpd512_pd256(records[k]));
+    _mm256_store_pd(gas[index[2 * k + 1]].v.data(), _mm512_extractf64x4_pd(records[k], 1));
+  }
+}
+
+__m512d lanes_norm2(__m512d a, __m512d b, __m512d c) {
+  return _mm512_fmadd_pd(c, c, _mm512_fmadd_pd(b, b, _mm512_mul_pd(a, a)));
+}
+
+// The scalar NoiseWidths::catch_up on eight lanes: the width sqrt(k xi^2 dt) is the table's value.
+void catch_up_lanes(Records& r, __m512i step, const NoiseWidths& widths, const double* z,
+                    std::size_t stride) {
+  const __m512d pending = _mm512_cvtepi64_pd(_mm512_sub_epi64(step, _mm512_castpd_si512(r.step)));
+  const __m512d s = _mm512_sqrt_pd(_mm512_mul_pd(_mm512_set1_pd(widths.per_step), pending));
+  r.x = _mm512_fmadd_pd(s, _mm512_loadu_pd(z), r.x);
+  r.y = _mm512_fmadd_pd(s, _mm512_loadu_pd(z + stride), r.y);
+  r.z = _mm512_fmadd_pd(s, _mm512_loadu_pd(z + 2 * stride), r.z);
+  r.step = _mm512_castsi512_pd(step);
+}
+
+// collide_ihs on the lanes in `accepted`, with their disc points in lane order; returns each
+// lane's energy loss.
+__m512d collide_lanes(double e, __mmask8 accepted, Records& a, Records& b, __m512d gx, __m512d gy,
+                      __m512d gz, __m512d g2, BatchedRng& rng) {
+  alignas(64) double dx[8] = {}, dy[8] = {}, ds[8] = {};
+  rng.discs(dx, dy, ds, static_cast<std::size_t>(__builtin_popcount(accepted)));
+  const __m512d x = _mm512_maskz_expand_pd(accepted, _mm512_load_pd(dx));
+  const __m512d y = _mm512_maskz_expand_pd(accepted, _mm512_load_pd(dy));
+  const __m512d s = _mm512_maskz_expand_pd(accepted, _mm512_load_pd(ds));
+  const __m512d one = _mm512_set1_pd(1.0);
+  const __m512d gabs = _mm512_sqrt_pd(g2);
+  const __m512d r = _mm512_mul_pd(
+      _mm512_mul_pd(_mm512_set1_pd(2.0), _mm512_sqrt_pd(_mm512_sub_pd(one, s))), gabs);
+  __m512d mx = _mm512_fmadd_pd(r, x, gx), my = _mm512_fmadd_pd(r, y, gy);
+  __m512d mz = _mm512_fmadd_pd(gabs, _mm512_sub_pd(one, _mm512_mul_pd(_mm512_set1_pd(2.0), s)), gz);
+  __m512d m2 = lanes_norm2(mx, my, mz);
+  const __mmask8 antipode =
+      _mm512_cmp_pd_mask(m2, _mm512_mul_pd(_mm512_set1_pd(1e-24), g2), _CMP_LT_OQ);
+  mx = _mm512_mask_blend_pd(antipode, mx, gx), my = _mm512_mask_blend_pd(antipode, my, gy);
+  mz = _mm512_mask_blend_pd(antipode, mz, gz), m2 = _mm512_mask_blend_pd(antipode, m2, g2);
+  const __m512d gm = _mm512_fmadd_pd(mz, gz, _mm512_fmadd_pd(my, gy, _mm512_mul_pd(mx, gx)));
+  const __m512d q = _mm512_div_pd(gm, m2);
+  const __m512d impulse = _mm512_mul_pd(_mm512_set1_pd(0.5 * (1.0 + e)), q);
+  a.x = _mm512_mask_blend_pd(accepted, a.x, _mm512_fnmadd_pd(impulse, mx, a.x));
+  a.y = _mm512_mask_blend_pd(accepted, a.y, _mm512_fnmadd_pd(impulse, my, a.y));
+  a.z = _mm512_mask_blend_pd(accepted, a.z, _mm512_fnmadd_pd(impulse, mz, a.z));
+  b.x = _mm512_mask_blend_pd(accepted, b.x, _mm512_fmadd_pd(impulse, mx, b.x));
+  b.y = _mm512_mask_blend_pd(accepted, b.y, _mm512_fmadd_pd(impulse, my, b.y));
+  b.z = _mm512_mask_blend_pd(accepted, b.z, _mm512_fmadd_pd(impulse, mz, b.z));
+  return _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(0.25 * (1.0 - e * e)), gm), q);
+}
+
+// Eight candidates at once, one per lane, where that is the scalar loop's result: no molecule
+// appears twice among them (else a later one must see the earlier collision) and none is faster
+// than g_max (else the bound rises in the middle). Otherwise, about one group in 200 at
+// N = 1e5, the scalar loop takes the group.
+StepCollisions collide_ihs_avx512(std::vector<Molecule>& gas, const CandidateChunk& chunk,
+                                  std::int64_t step, bool lazy_noise, const NoiseWidths& widths,
+                                  double e, AcceptanceBound& bound, BatchedRng& rng) {
+  constexpr std::size_t kLanes = 8, kAhead = 16;
+  auto collide = [&](Vec& vi, Vec& vj, const Vec& g, double g2) {
+    return collide_ihs(e, vi, vj, g, g2, rng.disc());
+  };
+  StepCollisions out;
+  const __m512i step_lanes = _mm512_set1_epi64(step);
+  std::size_t c = 0;
+  for (; c + kLanes <= chunk.count; c += kLanes) {
+    for (std::size_t k = c + kAhead; k < std::min(c + kAhead + kLanes, chunk.count); ++k)
+      __builtin_prefetch(&gas[chunk.first[k]], 1), __builtin_prefetch(&gas[chunk.second[k]], 1);
+    const __m512i indices = _mm512_inserti64x4(
+        _mm512_castsi256_si512(
+            _mm256_load_si256(reinterpret_cast<const __m256i*>(&chunk.first[c]))),
+        _mm256_load_si256(reinterpret_cast<const __m256i*>(&chunk.second[c])), 1);
+    const __m512i conflicts = _mm512_conflict_epi32(indices);
+    if (_mm512_test_epi32_mask(conflicts, conflicts)) {
+      candidate_loop(gas, chunk, c, c + kLanes, step, lazy_noise, widths, bound, out, collide);
+      continue;
+    }
+    Records a = load_records(gas, &chunk.first[c]), b = load_records(gas, &chunk.second[c]);
+    if (lazy_noise) {
+      catch_up_lanes(a, step_lanes, widths, &chunk.noise[0][c], CandidateChunk::kSize);
+      catch_up_lanes(b, step_lanes, widths, &chunk.noise[3][c], CandidateChunk::kSize);
+    }
+    const __m512d gx = _mm512_sub_pd(a.x, b.x), gy = _mm512_sub_pd(a.y, b.y),
+                  gz = _mm512_sub_pd(a.z, b.z);
+    const __m512d g2 = lanes_norm2(gx, gy, gz);
+    const __m512d g_max = _mm512_set1_pd(bound.g_max);
+    if (_mm512_cmp_pd_mask(g2, _mm512_mul_pd(g_max, g_max), _CMP_GT_OQ)) {
+      candidate_loop(gas, chunk, c, c + kLanes, step, lazy_noise, widths, bound, out, collide);
+      continue;
+    }
+    const __m512d threshold = _mm512_mul_pd(_mm512_loadu_pd(&chunk.acceptance[c]), g_max);
+    const __mmask8 accepted =
+        _mm512_cmp_pd_mask(_mm512_mul_pd(threshold, threshold), g2, _CMP_LT_OQ);
+    if (accepted) {
+      alignas(64) double lost[kLanes];
+      _mm512_store_pd(lost, collide_lanes(e, accepted, a, b, gx, gy, gz, g2, rng));
+      for (unsigned l = 0; l < kLanes; ++l)  // in candidate order, as the scalar loop sums
+        if (accepted >> l & 1u) out.lost += lost[l], ++out.accepted;
+    }
+    store_records(gas, &chunk.first[c], a);
+    store_records(gas, &chunk.second[c], b);
+  }
+  candidate_loop(gas, chunk, c, chunk.count, step, lazy_noise, widths, bound, out, collide);
+  return out;
+}
+
+}  // namespace
+
+bool avx512_candidates_available() {
+  return true;
+}
+#else
+bool avx512_candidates_available() {
+  return false;
+}
+#endif
+
+StepCollisions collide_ihs_chunk(std::vector<Molecule>& gas, const CandidateChunk& chunk,
+                                 std::int64_t step, bool lazy_noise, const NoiseWidths& widths,
+                                 double e, AcceptanceBound& bound, BatchedRng& rng,
+                                 CandidateKernel kernel) {
+#ifdef GRANULAR_AVX512_CANDIDATES
+  if (kernel == CandidateKernel::kAvx512)
+    return collide_ihs_avx512(gas, chunk, step, lazy_noise, widths, e, bound, rng);
+#endif
+  (void)kernel;
+  StepCollisions out;
+  candidate_loop(gas, chunk, 0, chunk.count, step, lazy_noise, widths, bound, out,
+                 [&](Vec& vi, Vec& vj, const Vec& g, double g2) {
+                   return collide_ihs(e, vi, vj, g, g2, rng.disc());
+                 });
+  return out;
+}
+
+}  // namespace granular::kinetic
