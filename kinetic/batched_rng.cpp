@@ -9,10 +9,10 @@
 // this file's AVX-512 code, which has no uninitialised values of its own.
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #define GRANULAR_AVX512_RNG 1
-// glibc's libmvec (part of libc6; libm.so pulls it in as needed): the 8-lane log gcc calls
+// glibc's libmvec (part of libc6; libm.so pulls it in as needed): the 16-lane logf gcc calls
 // under -ffast-math, called directly so that the rest of this file keeps IEEE semantics. Its
 // error is within 4 ulp.
-extern "C" __m512d _ZGVeN8v_log(__m512d);
+extern "C" __m512 _ZGVeN16v_logf(__m512);
 #endif
 
 namespace granular {
@@ -146,19 +146,43 @@ void store_compressed(double* out, __mmask8 keep, __m512d v) {
   _mm512_storeu_pd(out, _mm512_maskz_compress_pd(keep, v));
 }
 
-// sqrt(-2 ln s / s) by Newton's iterations on the 14-bit estimates of 1/s and 1/sqrt(q): two
-// iterations each give full precision, and unlike a vector division and square root (about 40
-// cycles here, one after the other) they pipeline. Accurate to a few ulp.
-__m512d polar_factor(__m512d s, __m512d log_s) {
-  const __m512d one = _mm512_set1_pd(1.0);
-  __m512d inv = _mm512_rcp14_pd(s);
-  for (int k = 0; k < 2; ++k) inv = _mm512_fmadd_pd(inv, _mm512_fnmadd_pd(s, inv, one), inv);
-  const __m512d q = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(-2.0), log_s), inv);
-  __m512d r = _mm512_rsqrt14_pd(q);  // r <- r (3 - q r^2) / 2
-  for (int k = 0; k < 2; ++k)
-    r = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(0.5), r),
-                      _mm512_fnmadd_pd(_mm512_mul_pd(q, r), r, _mm512_set1_pd(3.0)));
-  return _mm512_mul_pd(q, r);
+// The normals' sixteen tries of group g in single precision: x from words 32 g to 32 g + 15,
+// y from the sixteen after them.
+struct NormalTries {
+  __m512 x, y, s;
+  __mmask16 inside;
+};
+NormalTries normal_tries(const DiscTries& tries, std::size_t g) {
+  const auto* w = reinterpret_cast<const __m512i*>(tries.word.data() + 32 * g);
+  const __m512 scale = _mm512_set1_ps(static_cast<float>(kCoordinate));
+  NormalTries t;
+  t.x = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_load_si512(w)), scale);
+  t.y = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_load_si512(w + 1)), scale);
+  t.s = _mm512_fmadd_ps(t.x, t.x, _mm512_mul_ps(t.y, t.y));
+  t.inside = _mm512_cmp_ps_mask(t.s, _mm512_set1_ps(1.0f), _CMP_LT_OQ) &
+             _mm512_cmp_ps_mask(t.s, _mm512_setzero_ps(), _CMP_GT_OQ);
+  return t;
+}
+
+// sqrt(-2 ln s / s) by one Newton iteration on each of the 14-bit estimates of 1/s and
+// 1/sqrt(q), which gives single precision; unlike a division and a square root, one after the
+// other, they pipeline.
+__m512 polar_factor(__m512 s, __m512 log_s) {
+  __m512 inv = _mm512_rcp14_ps(s);
+  inv = _mm512_fmadd_ps(inv, _mm512_fnmadd_ps(s, inv, _mm512_set1_ps(1.0f)), inv);
+  const __m512 q = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(-2.0f), log_s), inv);
+  __m512 r = _mm512_rsqrt14_ps(q);  // r <- r (3 - q r^2) / 2
+  r = _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(0.5f), r),
+                    _mm512_fnmadd_ps(_mm512_mul_ps(q, r), r, _mm512_set1_ps(3.0f)));
+  return _mm512_mul_ps(q, r);
+}
+
+// The accepted lanes of sixteen floats, packed and widened to doubles in two whole registers.
+// Group g writes at most to index 32 (g + 1) of the normals.
+void store_compressed(double* out, __mmask16 keep, __m512 v) {
+  const __m512 packed = _mm512_maskz_compress_ps(keep, v);
+  _mm512_storeu_pd(out, _mm512_cvtps_pd(_mm512_castps512_ps256(packed)));
+  _mm512_storeu_pd(out + 8, _mm512_cvtps_pd(_mm512_extractf32x8_ps(packed, 1)));
 }
 }  // namespace
 
@@ -167,17 +191,17 @@ void BatchedRng::refill_normals() {
   draw_tries(key_, kNormalBlocks, normal_refills_++, tries);
   // The logarithms first: with the library calls out of the second loop, its groups are
   // straight-line code that the core overlaps.
-  constexpr std::size_t kGroups = kTries / 8;
-  alignas(64) std::array<double, kTries> log_s;
+  constexpr std::size_t kGroups = kTries / 16;
+  alignas(64) std::array<float, kTries> log_s;
   for (std::size_t g = 0; g < kGroups; ++g)
-    _mm512_store_pd(&log_s[8 * g], _ZGVeN8v_log(try_group(tries, g).s));
+    _mm512_store_ps(&log_s[16 * g], _ZGVeN16v_logf(normal_tries(tries, g).s));
   std::size_t n = 0;
   for (std::size_t g = 0; g < kGroups; ++g) {
-    const TryGroup t = try_group(tries, g);
-    const __m512d f = polar_factor(t.s, _mm512_load_pd(&log_s[8 * g]));
+    const NormalTries t = normal_tries(tries, g);
+    const __m512 f = polar_factor(t.s, _mm512_load_ps(&log_s[16 * g]));
     const auto accepted = static_cast<std::size_t>(__builtin_popcount(t.inside));
-    store_compressed(&normals_[n], t.inside, _mm512_mul_pd(t.x, f));
-    store_compressed(&normals_[n + accepted], t.inside, _mm512_mul_pd(t.y, f));
+    store_compressed(&normals_[n], t.inside, _mm512_mul_ps(t.x, f));
+    store_compressed(&normals_[n + accepted], t.inside, _mm512_mul_ps(t.y, f));
     n += 2 * accepted;
   }
   next_normal_ = 0;
@@ -221,15 +245,23 @@ void BatchedRng::refill_normals() {
   DiscTries tries;
   draw_tries(key_, kNormalBlocks, normal_refills_++, tries);
   std::size_t n = 0;
-  for_each_inside(tries, [&](const auto& x, const auto& y, const auto& s, const auto& inside) {
-    std::array<double, 8> f;
-    for (std::size_t l = 0; l < 8; ++l)
-      f[l] = inside[l] ? std::sqrt(-2.0 * std::log(s[l]) / s[l]) : 0.0;
-    for (std::size_t l = 0; l < 8; ++l)
+  for (std::size_t g = 0; g < kTries / 16; ++g) {
+    std::array<float, 16> x, y, f;
+    std::array<bool, 16> inside;
+    for (std::size_t l = 0; l < 16; ++l) {
+      x[l] = static_cast<float>(static_cast<std::int32_t>(tries.word[32 * g + l])) *
+             static_cast<float>(kCoordinate);
+      y[l] = static_cast<float>(static_cast<std::int32_t>(tries.word[32 * g + 16 + l])) *
+             static_cast<float>(kCoordinate);
+      const float s = std::fma(x[l], x[l], y[l] * y[l]);
+      inside[l] = s < 1.0f && s > 0.0f;
+      f[l] = inside[l] ? std::sqrt(-2.0f * std::log(s) / s) : 0.0f;
+    }
+    for (std::size_t l = 0; l < 16; ++l)
       if (inside[l]) normals_[n++] = x[l] * f[l];
-    for (std::size_t l = 0; l < 8; ++l)
+    for (std::size_t l = 0; l < 16; ++l)
       if (inside[l]) normals_[n++] = y[l] * f[l];
-  });
+  }
   next_normal_ = 0;
   normals_end_ = n;
 }

@@ -33,8 +33,8 @@ void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags
 // A sequential stream of uniforms, 64-bit words, standard normals and points in the unit disc
 // for serial Monte Carlo (DSMC), refilled in blocks from ars_blocks.hpp. Each refill is a pure
 // function of (seed, stream, refill index, kind), so a run is reproducible. Words and disc points
-// are identical on every path; normals to rounding (glibc's vector log on AVX-512, std::log
-// otherwise).
+// are identical on every path; normals to single-precision rounding (glibc's vector logf and
+// Newton-refined estimates on AVX-512, std::log, division and square root otherwise).
 class BatchedRng {
  public:
   static constexpr std::size_t kWords = 512;                     // 64-bit words per refill
@@ -48,8 +48,10 @@ class BatchedRng {
   }
   double uniform() { return to_unit(bits()); }  // [0, 1), 53 bits
   // Marsaglia's polar method from a point (x, y) of the unit disc, both outputs used:
-  // z = (x, y) sqrt(-2 ln s / s), s = x^2 + y^2. The coordinates have 32 random bits, so s
-  // reaches 2^-62 and |z| reaches 9.3: the tails are those of the normal law.
+  // z = (x, y) sqrt(-2 ln s / s), s = x^2 + y^2, in single precision (relative error below
+  // 1e-6, far under any statistic drawn from them; the polar transform in double precision cost
+  // twice as much, the larger part of a DSMC collision). The coordinates have 32 random bits, so
+  // s reaches 2^-62 and |z| reaches 9.3: the tails are those of the normal law.
   double normal() {
     if (next_normal_ == normals_end_) refill_normals();
     return normals_[next_normal_++];

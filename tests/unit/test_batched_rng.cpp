@@ -81,9 +81,11 @@ TEST(BatchedRng, BlocksAreRandom123Ars) {
 #endif
 
 // The normals and disc points are the polar method on the documented tries, recomputed here from
-// random_blocks with std::log: try t of a refill takes x from word 16 (t / 8) + t % 8 of its
-// blocks and y from the word eight after; each group of eight tries gives its accepted x-normals,
-// then its y-normals. libmvec's log is within 4 ulp, so |z| <= 10 agrees to 1e-13 absolute.
+// random_blocks. A refill's disc tries come in groups of eight: x from word 16 g + l, y from the
+// word eight after, in double precision. Its normals' tries come in groups of sixteen: x from
+// word 32 g + l, y from the word sixteen after, in single precision; each group gives its
+// accepted x-normals, then its y-normals. Single-precision rounding (libmvec's logf within
+// 4 ulp, estimates refined to about 1 ulp) bounds the difference by 1e-6 |z|.
 TEST(BatchedRng, NormalsAndDiscsArePolarOfTheirBlocks) {
   const std::uint64_t seed = 0xfeedbeef12ull;
   const BlockStream key = {static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
@@ -97,14 +99,16 @@ TEST(BatchedRng, NormalsAndDiscsArePolarOfTheirBlocks) {
       for (std::size_t c = 0; c < kCalls; ++c)
         random_blocks(key, kind, (refill * kCalls + c) * kBlocksPerCall,
                       words.data() + 4 * kBlocksPerCall * c);
-      for (std::size_t g = 0; g < BatchedRng::kTries / 8; ++g) {
+      const std::size_t width = kind == 1 ? 16 : 8;
+      for (std::size_t g = 0; g < BatchedRng::kTries / width; ++g) {
         std::vector<double> xs, ys;
-        for (std::size_t l = 0; l < 8; ++l) {
-          const double x = static_cast<std::int32_t>(words[16 * g + l]) * 0x1.0p-31;
-          const double y = static_cast<std::int32_t>(words[16 * g + 8 + l]) * 0x1.0p-31;
-          const double s = std::fma(x, x, y * y);
-          if (!(s > 0 && s < 1)) continue;
+        for (std::size_t l = 0; l < width; ++l) {
+          const auto x_bits = static_cast<std::int32_t>(words[2 * width * g + l]);
+          const auto y_bits = static_cast<std::int32_t>(words[2 * width * g + width + l]);
           if (kind == 2) {
+            const double x = x_bits * 0x1.0p-31, y = y_bits * 0x1.0p-31;
+            const double s = std::fma(x, x, y * y);
+            if (!(s > 0 && s < 1)) continue;
             const auto d = rng.disc();
             ASSERT_EQ(d.x, x);
             ASSERT_EQ(d.y, y);
@@ -112,12 +116,16 @@ TEST(BatchedRng, NormalsAndDiscsArePolarOfTheirBlocks) {
             ++discs;
             continue;
           }
-          const double f = std::sqrt(-2.0 * std::log(s) / s);
+          const float x = static_cast<float>(x_bits) * 0x1.0p-31f;
+          const float y = static_cast<float>(y_bits) * 0x1.0p-31f;
+          const float s = std::fma(x, x, y * y);
+          if (!(s > 0 && s < 1)) continue;
+          const double f = std::sqrt(-2.0 * std::log(static_cast<double>(s)) / s);
           xs.push_back(x * f), ys.push_back(y * f);
         }
         for (const auto* zs : {&xs, &ys})
           for (const double z : *zs) {
-            ASSERT_NEAR(rng.normal(), z, 1e-13) << "group " << g;
+            ASSERT_NEAR(rng.normal(), z, 1e-6 * std::abs(z) + 1e-12) << "group " << g;
             ++normals;
           }
       }
