@@ -27,26 +27,63 @@ double enskog_dilute(double n, double sigma, double T) {
 struct Gas {
   std::vector<Molecule> m;
   NoiseWidths widths{0.0};
-
-  // Brings a molecule's noise up to date (at a sample: every molecule).
-  void catch_up(Molecule& a, std::int64_t step, BatchedRng& rng) const {
-    if (step == a.noise_step) return;
-    const std::array<double, 3> z = {rng.normal(), rng.normal(), rng.normal()};
-    widths.catch_up(a, step, z.data(), 1);
-  }
 };
 
-VelocityMoments relative_moments(const std::vector<Molecule>& gas, Vec& mean) {
-  mean = {0, 0, 0};
-  for (const Molecule& u : gas)
-    for (int a = 0; a < 3; ++a) mean[a] += u.v[a];
-  for (double& m : mean) m /= static_cast<double>(gas.size());
-  VelocityMoments m;
-  for (const Molecule& u : gas) {
-    const double dx = u.v[0] - mean[0], dy = u.v[1] - mean[1], dz = u.v[2] - mean[2];
-    m.add(dx * dx + dy * dy + dz * dz);
+// The VDF of c = v_a / sqrt(2T) per component, pooled over samples: bin k covers
+// [-kCMax + k w, -kCMax + (k+1) w) with w = 2 kCMax / kBins.
+struct VdfHistogram {
+  static constexpr int kBins = 80;
+  static constexpr double kCMax = 4.0;
+  std::vector<double> counts = std::vector<double>(kBins, 0.0);
+  double counted = 0;
+};
+
+// A sample in two passes over the gas. First every molecule's noise is brought up to date (three
+// normals each, drawn in bulk) and the velocities summed; then the mean is removed (the noise's
+// mean kick, exactly), and the moments relative to it and, if asked, the VDF are taken. The
+// VDF's scale uses T from the first pass's sums, equal to the moments' T up to rounding.
+VelocityMoments take_sample(Gas& gas, std::int64_t step, bool lazy_noise, BatchedRng& noise_rng,
+                            Vec& mean, VdfHistogram* vdf) {
+  const std::size_t N = gas.m.size();
+  Vec sum = {0, 0, 0}, sum2 = {0, 0, 0};  // per component: independent chains of additions
+  constexpr std::size_t kBatch = 256;
+  std::array<double, 3 * kBatch> z;
+  for (std::size_t begin = 0; begin < N; begin += kBatch) {
+    const std::size_t end = std::min(N, begin + kBatch);
+    if (lazy_noise) noise_rng.normals(z.data(), 3 * (end - begin));
+    for (std::size_t i = begin; i < end; ++i) {
+      Molecule& u = gas.m[i];
+      if (lazy_noise) gas.widths.catch_up(u, step, &z[3 * (i - begin)], 1);
+      for (int a = 0; a < 3; ++a) sum[a] += u.v[a], sum2[a] += u.v[a] * u.v[a];
+    }
   }
-  return m;
+  for (int a = 0; a < 3; ++a) mean[a] = sum[a] / static_cast<double>(N);
+  const double T = ((sum2[0] + sum2[1] + sum2[2]) / static_cast<double>(N) - norm2(mean)) / 3.0;
+  const double to_bin = VdfHistogram::kBins / (2 * VdfHistogram::kCMax * std::sqrt(2.0 * T));
+  // Two sets of sums, for even and odd molecules, halve the chains of dependent additions; one
+  // integer histogram per component keeps a run of hits on one bin from waiting on itself.
+  VelocityMoments even, odd;
+  std::array<std::array<std::int64_t, VdfHistogram::kBins>, 3> hits{};
+  auto measure = [&](Molecule& u, VelocityMoments& m) {
+    for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
+    m.add(u.v[0] * u.v[0] + u.v[1] * u.v[1] + u.v[2] * u.v[2]);
+    if (vdf)
+      for (int a = 0; a < 3; ++a) {
+        const double k = u.v[a] * to_bin + VdfHistogram::kBins / 2.0;
+        if (k >= 0 && k < VdfHistogram::kBins) ++hits[a][static_cast<std::size_t>(k)];
+      }
+  };
+  std::size_t i = 0;
+  for (; i + 1 < N; i += 2) measure(gas.m[i], even), measure(gas.m[i + 1], odd);
+  if (i < N) measure(gas.m[i], even);
+  if (vdf) {
+    for (const auto& component : hits)
+      for (std::size_t k = 0; k < component.size(); ++k)
+        vdf->counts[k] += static_cast<double>(component[k]);
+    vdf->counted += 3.0 * static_cast<double>(N);
+  }
+  even.merge(odd);
+  return even;
 }
 
 // The frictional grains' true collision from the tabulated map: b with pdf ~ b on [0, R2), a
@@ -206,10 +243,8 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   for (Molecule& u : gas.m)
     for (double& c : u.v) c = std::sqrt(T_start) * rng.normal();
   Vec mean;
-  double energy = 1.5 * static_cast<double>(N) *
-                  relative_moments(gas.m, mean).temperature();  // relative to the mean
-  for (Molecule& u : gas.m)
-    for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
+  double energy = 1.5 * static_cast<double>(N) *  // relative to the mean, which is removed
+                  take_sample(gas, 0, false, noise_rng, mean, nullptr).temperature();
   const bool lazy_noise = p.heating == DsmcHeating::kWhiteNoise;
   gas.widths = NoiseWidths(heated ? p.xi * p.xi * dt : 0.0);
   const double reference_energy = 1.5 * static_cast<double>(N) * p.temperature;
@@ -223,10 +258,7 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   double lost_after_burn = 0, time_after_burn = 0;
   std::int64_t collisions_after_burn = 0;
   std::vector<double> a2s, a3s, a4s, Ts_samples;
-  constexpr int kBins = 80;
-  constexpr double kCMax = 4.0;
-  std::vector<double> counts(kBins, 0.0);
-  double counted = 0;
+  VdfHistogram vdf;
   std::vector<Vec> kicks(lazy_noise || !heated ? 0 : N);
   const auto chunk = std::make_unique<CandidateChunk>();
 
@@ -262,30 +294,16 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
       energy = reference_energy;
     }
     if (step % sample_steps == 0) {
-      if (lazy_noise)
-        for (Molecule& u : gas.m) gas.catch_up(u, step, noise_rng);
-      const VelocityMoments m = relative_moments(gas.m, mean);
-      out.max_momentum = std::max(
-          out.max_momentum, std::sqrt(mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]));
-      for (Molecule& u : gas.m)
-        for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];  // the noise's mean kick, removed exactly
+      const VelocityMoments m =
+          take_sample(gas, step, lazy_noise, noise_rng, mean, step > burn_steps ? &vdf : nullptr);
+      out.max_momentum = std::max(out.max_momentum, std::sqrt(norm2(mean)));
       if (heated) energy = 1.5 * static_cast<double>(N) * m.temperature();
       const SonineCoefficients s = m.sonine();
       const double t = static_cast<double>(step) * dt;
       out.series.push_back({t, m.temperature(), s.a2, s.a3, s.a4});
-      if (step > burn_steps) {
+      if (step > burn_steps)
         a2s.push_back(s.a2), a3s.push_back(s.a3), a4s.push_back(s.a4),
             Ts_samples.push_back(m.temperature());
-        // The velocities are relative to the mean by now. Bin k of c = v / sqrt(2T) covers
-        // [-kCMax + k w, -kCMax + (k+1) w) with w = 2 kCMax / kBins.
-        const double to_bin = kBins / (2 * kCMax * std::sqrt(2.0 * m.temperature()));
-        for (const Molecule& u : gas.m)
-          for (const double c : u.v) {
-            const double k = c * to_bin + kBins / 2.0;
-            if (k >= 0 && k < kBins) counts[static_cast<std::size_t>(k)] += 1;
-          }
-        counted += 3.0 * static_cast<double>(N);
-      }
     }
   }
   out.a2 = block_average(a2s);
@@ -300,9 +318,10 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   out.enskog_rate = enskog_dilute(p.density, sigma, T) * (N - 1.0) / N;
   out.energy_loss_rate = lost_after_burn / (static_cast<double>(N) * time_after_burn);
   out.predicted_loss_rate = loss_rate_theory(p, rule, T, out.a2.value, out.enskog_rate);
-  for (int k = 0; k < kBins; ++k) {
-    out.vdf_centres.push_back(-kCMax + (k + 0.5) * 2 * kCMax / kBins);
-    out.vdf_density.push_back(counts[static_cast<std::size_t>(k)] / (counted * 2 * kCMax / kBins));
+  constexpr double kWidth = 2 * VdfHistogram::kCMax / VdfHistogram::kBins;
+  for (int k = 0; k < VdfHistogram::kBins; ++k) {
+    out.vdf_centres.push_back(-VdfHistogram::kCMax + (k + 0.5) * kWidth);
+    out.vdf_density.push_back(vdf.counts[static_cast<std::size_t>(k)] / (vdf.counted * kWidth));
   }
   out.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

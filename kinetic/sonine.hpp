@@ -21,6 +21,7 @@ struct VelocityMoments {
     const double s2 = speed_squared, s4 = s2 * s2;
     n += 1, v2 += s2, v4 += s4, v6 += s4 * s2, v8 += s4 * s4;
   }
+  void merge(const VelocityMoments& o) { n += o.n, v2 += o.v2, v4 += o.v4, v6 += o.v6, v8 += o.v8; }
   double temperature() const { return v2 / (3.0 * n); }
   // Requires n >= 2 and a non-zero temperature; throws std::invalid_argument otherwise.
   SonineCoefficients sonine() const;
