@@ -280,17 +280,24 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
       apply_step_kicks(gas, p.heating, noise_rng, kicks);
     if (!heated && energy < 0.9 * reference_energy) {
       // Homogeneous cooling: rescale to T0 (the collision rule is linear in velocities, so the
-      // scaled state is unchanged; only the clock speeds up); energy is tracked incrementally.
+      // scaled state is unchanged; only the clock speeds up). The energy is tracked
+      // incrementally between rescalings, but each rescaling starts from the gas's own energy:
+      // scaling by sqrt(E0 / tracked) multiplies any error of the tracked energy by
+      // E0 / tracked, about 1.1, every time, and over a few hundred rescalings the rounding of
+      // the running sum had grown into a runaway (T doubled, then NaN, at N = 1e5 after 280
+      // mean free times).
       // The bound g_max must shrink with the gas: scaled with it alone it would only grow, as
       // collisions slow the fastest pairs, and the acceptance would fall without limit. Any
       // |v_i - v_j| <= 2 max |v|, so the smaller of that and the scaled bound stays a bound.
-      const double s = std::sqrt(reference_energy / energy);
-      double v2_max = 0;
-      for (Molecule& u : gas.m) {
-        for (double& c : u.v) c *= s;
-        v2_max = std::max(v2_max, u.v[0] * u.v[0] + u.v[1] * u.v[1] + u.v[2] * u.v[2]);
+      double sum2 = 0, v2_max = 0;
+      for (const Molecule& u : gas.m) {
+        const double v2 = norm2(u.v);
+        sum2 += v2, v2_max = std::max(v2_max, v2);
       }
-      bound.g_max = std::min(bound.g_max * s, 2.0 * std::sqrt(v2_max));
+      const double s = std::sqrt(reference_energy / (0.5 * sum2));
+      for (Molecule& u : gas.m)
+        for (double& c : u.v) c *= s;
+      bound.g_max = std::min(bound.g_max * s, 2.0 * s * std::sqrt(v2_max));
       energy = reference_energy;
     }
     if (step % sample_steps == 0) {

@@ -111,6 +111,22 @@ TEST(Dsmc, HardCasesStayFiniteAndBounded) {
   EXPECT_THROW(run_dsmc(bad, {1.5}), std::invalid_argument);
 }
 
+// Free cooling is held between 0.9 T0 and T0 by rescaling whenever the tracked energy falls
+// below 0.9 E0. Each rescaling must start from the gas's own energy: from the running sum alone,
+// the sum's rounding error is multiplied by about 1.1 at every rescaling, and within 400 mean
+// free times (about 380 rescalings at e = 0.8) the temperature had left the band, down to 0.02.
+TEST(Dsmc, FreeCoolingStaysInItsTemperatureBand) {
+  DsmcParams p = quick(0.8, DsmcHeating::kNone);
+  p.particles = 2000;
+  p.time = 400;
+  p.sample_every = 2;
+  const auto r = run_dsmc(p, {0.8});
+  for (const auto& sample : r.series) {
+    EXPECT_GE(sample[1], 0.9 * p.temperature * (1 - 1e-9)) << "t = " << sample[0];
+    EXPECT_LE(sample[1], p.temperature * (1 + 1e-9)) << "t = " << sample[0];
+  }
+}
+
 // First and second Sonine theory: the published van Noije-Ernst values and the sign change at
 // e = 1/sqrt(2) (checks the +30 in the denominator; the -30 typo gives different numbers).
 TEST(SonineTheory, FirstAndSecondApproximations) {
