@@ -57,7 +57,9 @@ std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_
     const __m512d r2 = avx512::norm2(dx, dy, dz);
     const __mmask8 near =
         _mm512_mask_cmp_pd_mask(valid, r2, range2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(j, self);
-    _mm256_mask_compressstoreu_epi32(out + m, near, j);
+    // Packed in the register, then stored whole (out has room for 8 beyond the candidates): a
+    // compress straight to memory is microcoded on AMD's Zen 4 and several times slower.
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(near, j));
     m += static_cast<std::uint32_t>(__builtin_popcount(near));
   }
   return m;

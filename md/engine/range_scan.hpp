@@ -1,7 +1,7 @@
 // The inner loop of a neighbour-list build: of the candidates at positions [begin, end) of the
 // cell order, append those within `range` of particle i (itself excluded), in order.
 // After a rebuild the particles are stored in cell order, so the candidates are consecutive
-// particles and AVX-512 tests eight at a time with plain loads and one compress-store; the
+// particles and AVX-512 tests eight at a time with plain loads and one compress; the
 // portable loop gives the same list but for pairs within rounding of r = R2 + skin, where the
 // compiler's choice of fused operations may differ; such a pair is far outside the force's
 // range R2, so the forces are the same either way.
