@@ -107,6 +107,11 @@ constexpr double kCoordinate = 0x1.0p-31;  // int32 -> [-1, 1)
 
 }  // namespace
 
+void BatchedRng::refill_normals() {
+  normals_end_ = polar_normals(normals_.data());
+  next_normal_ = 0;
+}
+
 void BatchedRng::refill_words() {
   constexpr std::size_t kCalls = 2 * kWords / (4 * kBlocksPerCall);
   alignas(64) std::array<std::uint32_t, 4 * kBlocksPerCall> block;
@@ -186,7 +191,7 @@ void store_compressed(double* out, __mmask16 keep, __m512 v) {
 }
 }  // namespace
 
-void BatchedRng::refill_normals() {
+std::size_t BatchedRng::polar_normals(double* out) {
   DiscTries tries;
   draw_tries(key_, kNormalBlocks, normal_refills_++, tries);
   // The logarithms first: with the library calls out of the second loop, its groups are
@@ -200,12 +205,11 @@ void BatchedRng::refill_normals() {
     const NormalTries t = normal_tries(tries, g);
     const __m512 f = polar_factor(t.s, _mm512_load_ps(&log_s[16 * g]));
     const auto accepted = static_cast<std::size_t>(__builtin_popcount(t.inside));
-    store_compressed(&normals_[n], t.inside, _mm512_mul_ps(t.x, f));
-    store_compressed(&normals_[n + accepted], t.inside, _mm512_mul_ps(t.y, f));
+    store_compressed(out + n, t.inside, _mm512_mul_ps(t.x, f));
+    store_compressed(out + n + accepted, t.inside, _mm512_mul_ps(t.y, f));
     n += 2 * accepted;
   }
-  next_normal_ = 0;
-  normals_end_ = n;
+  return n;
 }
 
 void BatchedRng::refill_discs() {
@@ -241,7 +245,7 @@ void for_each_inside(const DiscTries& tries, Visit visit) {
 }
 }  // namespace
 
-void BatchedRng::refill_normals() {
+std::size_t BatchedRng::polar_normals(double* out) {
   DiscTries tries;
   draw_tries(key_, kNormalBlocks, normal_refills_++, tries);
   std::size_t n = 0;
@@ -258,12 +262,11 @@ void BatchedRng::refill_normals() {
       f[l] = inside[l] ? std::sqrt(-2.0f * std::log(s) / s) : 0.0f;
     }
     for (std::size_t l = 0; l < 16; ++l)
-      if (inside[l]) normals_[n++] = x[l] * f[l];
+      if (inside[l]) out[n++] = x[l] * f[l];
     for (std::size_t l = 0; l < 16; ++l)
-      if (inside[l]) normals_[n++] = y[l] * f[l];
+      if (inside[l]) out[n++] = y[l] * f[l];
   }
-  next_normal_ = 0;
-  normals_end_ = n;
+  return n;
 }
 
 void BatchedRng::refill_discs() {

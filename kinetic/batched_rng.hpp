@@ -47,6 +47,15 @@ class BatchedRng {
     return words_[next_word_++];
   }
   double uniform() { return to_unit(bits()); }  // [0, 1), 53 bits
+  // n words into out: the same as n calls of bits().
+  void words(std::uint64_t* out, std::size_t n) {
+    while (n > 0) {
+      if (next_word_ == kWords) refill_words();
+      const std::size_t take = std::min(n, kWords - next_word_);
+      std::copy_n(&words_[next_word_], take, out);
+      next_word_ += take, out += take, n -= take;
+    }
+  }
   // Marsaglia's polar method from a point (x, y) of the unit disc, both outputs used:
   // z = (x, y) sqrt(-2 ln s / s), s = x^2 + y^2, in single precision (relative error below
   // 1e-6, far under any statistic drawn from them; the polar transform in double precision cost
@@ -56,9 +65,15 @@ class BatchedRng {
     if (next_normal_ == normals_end_) refill_normals();
     return normals_[next_normal_++];
   }
-  // n normals into out: the same values as n calls of normal().
+  // n normals into out: the same values as n calls of normal(). Whole refills go straight into
+  // out while it has room for one.
   void normals(double* out, std::size_t n) {
     while (n > 0) {
+      if (next_normal_ == normals_end_ && n >= kMaxNormalsPerRefill) {
+        const std::size_t made = polar_normals(out);
+        out += made, n -= made;
+        continue;
+      }
       if (next_normal_ == normals_end_) refill_normals();
       const std::size_t take = std::min(n, normals_end_ - next_normal_);
       std::copy_n(&normals_[next_normal_], take, out);
@@ -89,6 +104,9 @@ class BatchedRng {
  private:
   void refill_words();
   void refill_normals();
+  // One refill's normals into out (room for kMaxNormalsPerRefill); returns how many.
+  std::size_t polar_normals(double* out);
+  static constexpr std::size_t kMaxNormalsPerRefill = 2 * kTries;
   void refill_discs();
 
   BlockStream key_;
@@ -96,7 +114,7 @@ class BatchedRng {
   std::size_t next_word_ = kWords, next_normal_ = 0, normals_end_ = 0;
   std::size_t next_disc_ = 0, discs_end_ = 0;
   alignas(64) std::array<std::uint64_t, kWords> words_{};
-  alignas(64) std::array<double, 2 * kTries> normals_{};
+  alignas(64) std::array<double, kMaxNormalsPerRefill> normals_{};
   alignas(64) std::array<double, kTries> disc_x_{}, disc_y_{}, disc_s_{};
 };
 

@@ -22,17 +22,19 @@ NoiseWidths::NoiseWidths(double variance_per_step) : per_step(variance_per_step)
 void CandidateChunk::draw(std::size_t n, std::uint64_t particles, bool lazy_noise, BatchedRng& rng,
                           BatchedRng& noise_rng) {
   count = n;
+  // Per candidate, the words of one bits() and one uniform() call, drawn in bulk so that the
+  // loop vectorises.
+  alignas(64) std::array<std::uint64_t, 2 * kSize> w;
+  rng.words(w.data(), 2 * n);
   for (std::size_t c = 0; c < n; ++c) {
     // Two independent indices from one 64-bit word by multiply-shift (bias < N / 2^32).
-    const std::uint64_t bits = rng.bits();
+    const std::uint64_t bits = w[2 * c];
     const auto i = static_cast<std::uint32_t>(((bits >> 32) * particles) >> 32);
-    auto j = static_cast<std::uint32_t>(((bits & 0xffffffffull) * (particles - 1)) >> 32);
-    if (j >= i) ++j;
-    first[c] = i, second[c] = j;
-    acceptance[c] = rng.uniform();
+    const auto j = static_cast<std::uint32_t>(((bits & 0xffffffffull) * (particles - 1)) >> 32);
+    first[c] = i, second[c] = j + (j >= i);
+    acceptance[c] = to_unit(w[2 * c + 1]);
   }
-  if (lazy_noise)
-    for (auto& row : noise) noise_rng.normals(row.data(), n);
+  if (lazy_noise) noise_rng.normals(noise.data(), 6 * n);
 }
 
 // The normal n has pdf proportional to n.g on the hemisphere around g: the direction of
@@ -170,8 +172,8 @@ StepCollisions collide_ihs_avx512(std::vector<Molecule>& gas, const CandidateChu
     }
     Records a = load_records(gas, &chunk.first[c]), b = load_records(gas, &chunk.second[c]);
     if (lazy_noise) {
-      catch_up_lanes(a, step_lanes, widths, &chunk.noise[0][c], CandidateChunk::kSize);
-      catch_up_lanes(b, step_lanes, widths, &chunk.noise[3][c], CandidateChunk::kSize);
+      catch_up_lanes(a, step_lanes, widths, chunk.noise_row(0) + c, chunk.count);
+      catch_up_lanes(b, step_lanes, widths, chunk.noise_row(3) + c, chunk.count);
     }
     const __m512d gx = _mm512_sub_pd(a.x, b.x), gy = _mm512_sub_pd(a.y, b.y),
                   gz = _mm512_sub_pd(a.z, b.z);
@@ -187,8 +189,11 @@ StepCollisions collide_ihs_avx512(std::vector<Molecule>& gas, const CandidateChu
     if (accepted) {
       alignas(64) double lost[kLanes];
       _mm512_store_pd(lost, collide_lanes(e, accepted, a, b, gx, gy, gz, g2, rng));
-      for (unsigned l = 0; l < kLanes; ++l)  // in candidate order, as the scalar loop sums
-        if (accepted >> l & 1u) out.lost += lost[l], ++out.accepted;
+      // In candidate order, as the scalar loop sums; over the set bits only, since a test of
+      // every lane would mispredict about twice a group.
+      for (unsigned bits = accepted; bits != 0; bits &= bits - 1)
+        out.lost += lost[__builtin_ctz(bits)];
+      out.accepted += __builtin_popcount(accepted);
     }
     store_records(gas, &chunk.first[c], a);
     store_records(gas, &chunk.second[c], b);

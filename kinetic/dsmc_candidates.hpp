@@ -49,13 +49,19 @@ struct NoiseWidths {
 
 // The random numbers of up to kSize candidates, drawn before the loop so that it has no refill
 // tests: the pair, the acceptance uniform and, for the lazy noise, three normals for each of the
-// two molecules (noise[k][c] for component k % 3 of molecule k / 3, 0 = first).
+// two molecules (row k of the normals, candidate c at noise_row(k)[c], for component k % 3 of
+// molecule k / 3, 0 = first).
 struct CandidateChunk {
   static constexpr std::size_t kSize = 256;
   alignas(64) std::array<std::uint32_t, kSize> first, second;
   alignas(64) std::array<double, kSize> acceptance;
-  alignas(64) std::array<std::array<double, kSize>, 6> noise;
+  // Rows of `count` normals one after the other, so that the generator fills them in one call.
+  alignas(64) std::array<double, 6 * kSize> noise;
   std::size_t count = 0;
+
+  const double* noise_row(int k) const {
+    return noise.data() + static_cast<std::size_t>(k) * count;
+  }
 
   void draw(std::size_t n, std::uint64_t particles, bool lazy_noise, BatchedRng& rng,
             BatchedRng& noise_rng);
@@ -96,8 +102,8 @@ void candidate_loop(std::vector<Molecule>& gas, const CandidateChunk& chunk, std
     Molecule& a = gas[chunk.first[c]];
     Molecule& b = gas[chunk.second[c]];
     if (lazy_noise) {
-      widths.catch_up(a, step, &chunk.noise[0][c], CandidateChunk::kSize);
-      widths.catch_up(b, step, &chunk.noise[3][c], CandidateChunk::kSize);
+      widths.catch_up(a, step, chunk.noise_row(0) + c, chunk.count);
+      widths.catch_up(b, step, chunk.noise_row(3) + c, chunk.count);
     }
     const Vec g = {a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2]};
     const double g2 = norm2(g);

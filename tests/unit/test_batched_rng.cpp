@@ -135,6 +135,28 @@ TEST(BatchedRng, NormalsAndDiscsArePolarOfTheirBlocks) {
   EXPECT_GT(normals, 500u);
 }
 
+// The bulk draws are the sequential draws: from a part-used buffer on, across refills, and for
+// the normals also where whole refills go straight into the output.
+TEST(BatchedRng, BulkDrawsAreTheSequentialDraws) {
+  BatchedRng bulk(21, Stream::kDsmcNoise), one(21, Stream::kDsmcNoise);
+  for (int k = 0; k < 3; ++k) ASSERT_EQ(bulk.normal(), one.normal());
+  std::vector<double> z(2000);
+  bulk.normals(z.data(), z.size());
+  for (const double v : z) ASSERT_EQ(v, one.normal());
+  std::vector<std::uint64_t> w(1500);
+  bulk.words(w.data(), 7);
+  bulk.words(w.data() + 7, w.size() - 7);
+  for (const std::uint64_t v : w) ASSERT_EQ(v, one.bits());
+  std::vector<double> x(300), y(300), s(300);
+  bulk.discs(x.data(), y.data(), s.data(), x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const auto d = one.disc();
+    ASSERT_EQ(x[k], d.x);
+    ASSERT_EQ(y[k], d.y);
+    ASSERT_EQ(s[k], d.s);
+  }
+}
+
 // Moments of 4e6 normals. Standard errors (n = 4e6): mean 1/sqrt(n) = 5.0e-4; variance
 // sqrt(2/n) = 7.1e-4; fourth moment sqrt((105 - 9)/n) = 4.9e-3. The tail |z| > 4 has
 // probability 6.334e-5: 253 expected, Poisson sd 15.9. Tolerances are 5 sigma.
