@@ -91,6 +91,21 @@ class BatchedRng {
       next_disc_ += take, x += take, y += take, s += take, n -= take;
     }
   }
+  // k <= 8 consecutive disc points, as k calls of disc() would give them: pointers to their x, y
+  // and s, each readable for eight entries. In place where the buffer holds them, else through
+  // `scratch` (three arrays of eight).
+  struct DiscRun {
+    const double *x, *y, *s;
+  };
+  DiscRun disc_run(std::size_t k, double (&scratch)[3][8]) {
+    if (discs_end_ - next_disc_ >= k) {
+      const DiscRun run = {&disc_x_[next_disc_], &disc_y_[next_disc_], &disc_s_[next_disc_]};
+      next_disc_ += k;
+      return run;
+    }
+    discs(scratch[0], scratch[1], scratch[2], k);
+    return {scratch[0], scratch[1], scratch[2]};
+  }
   // A point uniform in the unit disc with its squared radius s, 0 < s < 1.
   struct DiscPoint {
     double x, y, s;
@@ -115,7 +130,7 @@ class BatchedRng {
   std::size_t next_disc_ = 0, discs_end_ = 0;
   alignas(64) std::array<std::uint64_t, kWords> words_{};
   alignas(64) std::array<double, kMaxNormalsPerRefill> normals_{};
-  alignas(64) std::array<double, kTries> disc_x_{}, disc_y_{}, disc_s_{};
+  alignas(64) std::array<double, kTries + 8> disc_x_{}, disc_y_{}, disc_s_{};  // 8 readable beyond
 };
 
 }  // namespace granular

@@ -116,11 +116,11 @@ void catch_up_lanes(Records& r, __m512i step, const NoiseWidths& widths, const d
 // lane's energy loss.
 __m512d collide_lanes(double e, __mmask8 accepted, Records& a, Records& b, __m512d gx, __m512d gy,
                       __m512d gz, __m512d g2, BatchedRng& rng) {
-  alignas(64) double dx[8] = {}, dy[8] = {}, ds[8] = {};
-  rng.discs(dx, dy, ds, static_cast<std::size_t>(__builtin_popcount(accepted)));
-  const __m512d x = _mm512_maskz_expand_pd(accepted, _mm512_load_pd(dx));
-  const __m512d y = _mm512_maskz_expand_pd(accepted, _mm512_load_pd(dy));
-  const __m512d s = _mm512_maskz_expand_pd(accepted, _mm512_load_pd(ds));
+  double scratch[3][8] = {};
+  const auto run = rng.disc_run(static_cast<std::size_t>(__builtin_popcount(accepted)), scratch);
+  const __m512d x = _mm512_maskz_expand_pd(accepted, _mm512_loadu_pd(run.x));
+  const __m512d y = _mm512_maskz_expand_pd(accepted, _mm512_loadu_pd(run.y));
+  const __m512d s = _mm512_maskz_expand_pd(accepted, _mm512_loadu_pd(run.s));
   const __m512d one = _mm512_set1_pd(1.0);
   const __m512d gabs = _mm512_sqrt_pd(g2);
   const __m512d r = _mm512_mul_pd(
