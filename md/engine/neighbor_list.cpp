@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include <omp.h>
@@ -34,6 +35,7 @@ void NeighborList::bin(const Particles& p, const Box& box) {
   }
   for (std::size_t c = 0; c < cells; ++c) grid_.start[c + 1] += grid_.start[c];
   grid_.order.resize(n);
+  grid_.order_is_identity = false;
   std::vector<std::uint32_t> cursor(grid_.start.begin(), grid_.start.end() - 1);
   for (std::size_t i = 0; i < n; ++i) grid_.order[cursor[grid_.cell_of[i]]++] = i;
 }
@@ -41,12 +43,12 @@ void NeighborList::bin(const Particles& p, const Box& box) {
 void NeighborList::rebuild(Particles& p, const Box& box) {
   bin(p, box);
   p.permute(grid_.order);  // counting sort by cell: now particle k lives in cell order
-  for (std::size_t k = 0; k < p.size(); ++k) grid_.order[k] = k;
-  std::vector<std::uint32_t> sorted_cells(p.size());
-  // After the permutation, cell_of must follow the particles to their new slots.
+  // The order is now the identity, which the fill is told instead of reading (and the memory
+  // goes back before it: the fill is the peak). cell_of follows the particles to their slots.
+  grid_.order = {};
+  grid_.order_is_identity = true;
   for (std::size_t c = 0; c + 1 < grid_.start.size(); ++c)
-    for (std::uint32_t k = grid_.start[c]; k < grid_.start[c + 1]; ++k) sorted_cells[k] = c;
-  grid_.cell_of.swap(sorted_cells);
+    for (std::uint32_t k = grid_.start[c]; k < grid_.start[c + 1]; ++k) grid_.cell_of[k] = c;
   fill(p, box);
 }
 
@@ -90,15 +92,45 @@ void NeighborList::for_each_candidate_range(std::size_t i, VisitRange&& visit) c
     }
 }
 
+std::size_t NeighborList::sampled_need(const RangeScanInputs& in, std::size_t lo,
+                                       std::size_t hi) const {
+  constexpr std::size_t kStride = 16;
+  std::vector<std::int32_t> scratch;
+  std::size_t found = 0, sampled = 0;
+  for (std::size_t i = lo; i < hi; i += kStride, ++sampled)
+    for_each_candidate_range(i, [&](std::uint32_t begin, std::uint32_t end) {
+      if (scratch.size() < end - begin + 8) scratch.resize(end - begin + 8);
+      found += scan_range(in, i, begin, end, scratch.data());
+    });
+  return sampled == 0 ? 0 : (hi - lo) * found / sampled;
+}
+
+void NeighborList::reserve_discarding(std::size_t entries) {
+  // Freed before the new allocation, so that the two never coexist; a list that has shrunk to
+  // less than half (a lattice start has melted) gives the memory back.
+  if (entries > capacity_ || 2 * entries < capacity_) {
+    list_.reset();
+    list_ = std::make_unique_for_overwrite<std::int32_t[]>(entries);
+    capacity_ = entries;
+  }
+}
+
 void NeighborList::fill(const Particles& p, const Box& box) {
-  // One scan of the candidates: each thread fills its static block of particles into its own
-  // buffer, and the blocks are joined in block order, which is the serial order whatever the
-  // thread count (so forces stay bitwise independent of it).
+  // One scan of the candidates: each thread fills its static block of rows into its own region
+  // of one allocation, and the blocks are then moved together in block order, which is the
+  // serial order whatever the thread count (so forces stay bitwise independent of it). A
+  // region's room is its block's size at the last fill, or at the first fill a sample of its
+  // rows, with 2% to spare; a block that outgrows it continues in a buffer of its own (rare).
+  // The peak memory of a fill is then about the list itself: with a buffer per thread joined
+  // into a fresh list it had been three times that, at a lattice start 110 bytes/particle.
   const std::size_t n = p.size();
+  const auto threads = static_cast<std::size_t>(omp_get_max_threads());
+  const bool known = last_block_.size() == threads && offset_.size() == n + 1;
   offset_.resize(n + 1);
   offset_[0] = 0;
-  bool identity = true;
-  for (std::size_t k = 0; k < n && identity; ++k) identity = grid_.order[k] == k;
+  bool identity = true;  // also where an unsorted build finds the order already sorted
+  if (!grid_.order_is_identity)
+    for (std::size_t k = 0; k < n && identity; ++k) identity = grid_.order[k] == k;
   const RangeScanInputs in{p.x.data(),
                            p.y.data(),
                            p.z.data(),
@@ -106,41 +138,70 @@ void NeighborList::fill(const Particles& p, const Box& box) {
                            identity,
                            box,
                            list_range_ * list_range_};
-#pragma omp parallel
+  std::vector<std::size_t> region(threads + 1, 0), used(threads, 0), block_end(threads + 1, 0);
+  std::vector<std::vector<std::int32_t>> overflow(threads);
+  bool overflowed = false;
+#pragma omp parallel num_threads(static_cast <int>(threads))
   {
-    const std::size_t threads = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t lo = n * t / threads, hi = n * (t + 1) / threads;
-    // This thread's rows, allocated without zeroing: only the pages written count towards the
-    // resident memory (a zeroed buffer of 8 per particle cost 18 bytes/particle of peak RSS).
-    std::size_t room = (hi - lo) * 8 + 64, used = 0;
-    auto local = std::make_unique_for_overwrite<std::int32_t[]>(room);
-    for (std::size_t i = lo; i < hi; ++i) {
-      for_each_candidate_range(i, [&](std::uint32_t begin, std::uint32_t end) {
-        if (used + (end - begin) + 8 > room) {
-          room = 2 * room + (end - begin);
-          auto bigger = std::make_unique_for_overwrite<std::int32_t[]>(room);
-          std::copy_n(local.get(), used, bigger.get());
-          local = std::move(bigger);
-        }
-        used += scan_range(in, i, begin, end, local.get() + used);
-      });
-      offset_[i + 1] = static_cast<std::uint32_t>(used);  // local for now
-    }
+    const std::size_t need = known ? last_block_[t] : sampled_need(in, lo, hi);
+    region[t + 1] = need + need / 50 + 1024;
 #pragma omp barrier
 #pragma omp single
     {
-      block_end_.assign(threads + 1, 0);
-      for (std::size_t k = 0; k < threads; ++k) {
-        const std::size_t end_of_k = n * (k + 1) / threads, start_of_k = n * k / threads;
-        block_end_[k + 1] = block_end_[k] + (end_of_k > start_of_k ? offset_[end_of_k] : 0);
-      }
-      list_.resize(block_end_[threads]);
+      for (std::size_t k = 0; k < threads; ++k) region[k + 1] += region[k];
+      reserve_discarding(region[threads]);
     }
-    const std::uint32_t base = block_end_[t];
-    for (std::size_t i = lo; i < hi; ++i) offset_[i + 1] += base;
-    std::copy_n(local.get(), used, list_.begin() + base);
+    std::int32_t* out = list_.get() + region[t];
+    std::size_t room = region[t + 1] - region[t], done = 0;
+    std::vector<std::int32_t>& spill = overflow[t];
+    for (std::size_t i = lo; i < hi; ++i) {
+      for_each_candidate_range(i, [&](std::uint32_t begin, std::uint32_t end) {
+        if (done + (end - begin) + 8 > room) {  // scan_range writes up to 8 beyond its finds
+          // The rest of the block goes to a buffer of its own, the part so far with it.
+          const bool first_spill = spill.empty();
+          spill.resize(std::max(2 * room, done + (end - begin) + 8));
+          if (first_spill) std::copy_n(out, done, spill.data());
+          out = spill.data(), room = spill.size();
+        }
+        done += scan_range(in, i, begin, end, out + done);
+      });
+      offset_[i + 1] = static_cast<std::uint32_t>(done);  // local for now
+    }
+    used[t] = done;
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t k = 0; k < threads; ++k) {
+        block_end[k + 1] = block_end[k] + used[k];
+        overflowed = overflowed || !overflow[k].empty();
+      }
+      if (overflowed) {
+        // Rare: a fresh list of the exact size, each block copied from its region or buffer.
+        auto joined = std::make_unique_for_overwrite<std::int32_t[]>(block_end[threads]);
+        for (std::size_t k = 0; k < threads; ++k)
+          std::copy_n(overflow[k].empty() ? list_.get() + region[k] : overflow[k].data(), used[k],
+                      joined.get() + block_end[k]);
+        list_ = std::move(joined);
+        capacity_ = block_end[threads];
+      }
+    }
+    // Each block moved by its own thread (its rows stay in its cache for the force loop), in
+    // block order: a block's destination may overlap the region of the block before, never of
+    // the blocks after.
+#pragma omp for ordered schedule(static, 1)
+    for (std::size_t k = 0; k < threads; ++k) {
+#pragma omp ordered
+      if (!overflowed && k > 0)
+        std::memmove(list_.get() + block_end[k], list_.get() + region[k],
+                     used[k] * sizeof(std::int32_t));
+    }
+    for (std::size_t i = lo; i < hi; ++i)
+      offset_[i + 1] += static_cast<std::uint32_t>(block_end[t]);
   }
+  size_ = block_end[threads];
+  last_block_ = used;
   x0_ = p.x;
   y0_ = p.y;
   z0_ = p.z;

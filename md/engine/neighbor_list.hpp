@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "box.hpp"
@@ -36,14 +37,14 @@ class NeighborList {
   const std::vector<double>& reference_y() const { return y0_; }
   const std::vector<double>& reference_z() const { return z0_; }
 
-  const std::int32_t* neighbors(std::size_t i) const { return list_.data() + offset_[i]; }
+  const std::int32_t* neighbors(std::size_t i) const { return list_.get() + offset_[i]; }
   std::int32_t count(std::size_t i) const {
     return static_cast<std::int32_t>(offset_[i + 1] - offset_[i]);
   }
   // The compressed rows themselves: row i is entries()[offsets()[i] .. offsets()[i + 1]).
-  const std::int32_t* entries() const { return list_.data(); }
+  const std::int32_t* entries() const { return list_.get(); }
   const std::uint32_t* offsets() const { return offset_.data(); }
-  std::size_t size() const { return list_.size(); }
+  std::size_t size() const { return size_; }
   std::int64_t builds() const { return builds_; }
   double list_range() const { return list_range_; }
 
@@ -52,20 +53,28 @@ class NeighborList {
     int per_side = 1;
     double inv_width = 0.0;
     std::vector<std::uint32_t> start;  // prefix offsets into `order`, per_side^3 + 1 entries
-    std::vector<std::uint32_t> order;  // particles sorted by cell
+    std::vector<std::uint32_t> order;  // particles sorted by cell (empty after a re-sort:)
+    bool order_is_identity = false;    // particle k sits at position k
     std::vector<std::uint32_t> cell_of;
   };
   void bin(const Particles& p, const Box& box);
   void fill(const Particles& p, const Box& box);  // compressed rows, one scan per thread
+  // Entries that rows [lo, hi) will need, from a sample of every 16th row.
+  std::size_t sampled_need(const struct RangeScanInputs& in, std::size_t lo, std::size_t hi) const;
+  // Room for `entries` entries; the old contents are not kept (a fill rewrites them).
+  void reserve_discarding(std::size_t entries);
   // Calls visit(begin, end) for each run of candidate positions in `order` around particle i.
   template <class VisitRange>
   void for_each_candidate_range(std::size_t i, VisitRange&& visit) const;
 
   double skin_;
   double list_range_;
-  std::vector<std::int32_t> list_;     // neighbours of i at [offset_[i], offset_[i+1])
-  std::vector<std::uint32_t> offset_;  // N * neighbours < 2^32 (N up to ~10^8 at phi = 0.74)
-  std::vector<std::uint32_t> block_end_;
+  // Neighbours of i at [offset_[i], offset_[i+1]) of one allocation of capacity_ entries, of
+  // which size_ are rows; allocated without zeroing (only pages written count as resident).
+  std::unique_ptr<std::int32_t[]> list_;
+  std::size_t capacity_ = 0, size_ = 0;
+  std::vector<std::uint32_t> offset_;    // N * neighbours < 2^32 (N up to ~10^8 at phi = 0.74)
+  std::vector<std::size_t> last_block_;  // entries of each thread's block at the last fill
   std::vector<double> x0_, y0_, z0_;
   CellGrid grid_;
   std::int64_t builds_ = 0;

@@ -9,6 +9,8 @@
 #include "md_fixtures.hpp"
 #include "neighbor_list.hpp"
 
+#include <omp.h>
+
 using namespace granular;
 
 namespace {
@@ -83,4 +85,24 @@ TEST(NeighborList, SmallBoxUsesOneCellAndStillFindsEveryPair) {
   for (std::size_t i = 0; i < p.size(); ++i) stored += static_cast<std::size_t>(list.count(i));
   EXPECT_EQ(stored, expected);
   EXPECT_GT(expected, 0u);
+}
+
+// A fill sizes each thread's region from the last build; when the gas has grown much denser
+// since (here: the same particles squeezed into an eighth of the box), the blocks outgrow their
+// regions and continue in buffers of their own. The rows must still be exact, at one thread and
+// at two.
+TEST(NeighborList, RowsStayExactWhenTheListOutgrowsItsRoom) {
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    const md::Box box(12.5);
+    md::Particles p = fixtures::random_gas(300, box, 1.01, 1.0, 5);
+    md::NeighborList list(1.1, 0.15);
+    list.rebuild(p, box);
+    for (std::size_t i = 0; i < p.size(); ++i) p.x[i] *= 0.5, p.y[i] *= 0.5, p.z[i] *= 0.5;
+    list.rebuild(p, box);
+    expect_rows_are_exactly_the_pairs_in_range(p, box, list);
+    list.rebuild(p, box);  // and again from the grown sizes, in place
+    expect_rows_are_exactly_the_pairs_in_range(p, box, list);
+  }
+  omp_set_num_threads(omp_get_num_procs());
 }
