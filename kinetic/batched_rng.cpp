@@ -127,40 +127,16 @@ void BatchedRng::refill_words() {
 
 #ifdef GRANULAR_AVX512_RNG
 namespace {
-// The eight tries of group g: coordinates, squared radius s = fma(x, x, y y), and the accepted
-// lanes 0 < s < 1.
-struct TryGroup {
-  __m512d x, y, s;
-  __mmask8 inside;
-};
-TryGroup try_group(const DiscTries& tries, std::size_t g) {
-  const auto* w = reinterpret_cast<const __m256i*>(tries.word.data() + 16 * g);
-  const __m512d scale = _mm512_set1_pd(kCoordinate);
-  TryGroup t;
-  t.x = _mm512_mul_pd(_mm512_cvtepi32_pd(_mm256_load_si256(w)), scale);
-  t.y = _mm512_mul_pd(_mm512_cvtepi32_pd(_mm256_load_si256(w + 1)), scale);
-  t.s = _mm512_fmadd_pd(t.x, t.x, _mm512_mul_pd(t.y, t.y));
-  t.inside = _mm512_cmp_pd_mask(t.s, _mm512_set1_pd(1.0), _CMP_LT_OQ) &
-             _mm512_cmp_pd_mask(t.s, _mm512_setzero_pd(), _CMP_GT_OQ);
-  return t;
-}
-// The accepted lanes, packed, then stored as a whole register: a compress straight to memory is
-// microcoded on AMD's Zen 4 and several times slower. Group g writes at most to index 16 (g + 1)
-// of the normals and 8 (g + 1) of the discs, inside the buffers.
-void store_compressed(double* out, __mmask8 keep, __m512d v) {
-  _mm512_storeu_pd(out, _mm512_maskz_compress_pd(keep, v));
-}
-
-// The normals' sixteen tries of group g in single precision: x from words 32 g to 32 g + 15,
-// y from the sixteen after them.
-struct NormalTries {
+// The sixteen tries of group g in single precision: x from words 32 g to 32 g + 15, y from the
+// sixteen after them; s = fma(x, x, y y), accepted where 0 < s < 1.
+struct PolarTries {
   __m512 x, y, s;
   __mmask16 inside;
 };
-NormalTries normal_tries(const DiscTries& tries, std::size_t g) {
+PolarTries polar_tries(const DiscTries& tries, std::size_t g) {
   const auto* w = reinterpret_cast<const __m512i*>(tries.word.data() + 32 * g);
   const __m512 scale = _mm512_set1_ps(static_cast<float>(kCoordinate));
-  NormalTries t;
+  PolarTries t;
   t.x = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_load_si512(w)), scale);
   t.y = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_load_si512(w + 1)), scale);
   t.s = _mm512_fmadd_ps(t.x, t.x, _mm512_mul_ps(t.y, t.y));
@@ -182,8 +158,9 @@ __m512 polar_factor(__m512 s, __m512 log_s) {
   return _mm512_mul_ps(q, r);
 }
 
-// The accepted lanes of sixteen floats, packed and widened to doubles in two whole registers.
-// Group g writes at most to index 32 (g + 1) of the normals.
+// The accepted lanes of sixteen floats, packed and widened to doubles in two whole registers
+// (a compress straight to memory is microcoded on AMD's Zen 4 and several times slower). Group
+// g writes at most to index 32 (g + 1) of the normals and 16 (g + 1) of the discs.
 void store_compressed(double* out, __mmask16 keep, __m512 v) {
   const __m512 packed = _mm512_maskz_compress_ps(keep, v);
   _mm512_storeu_pd(out, _mm512_cvtps_pd(_mm512_castps512_ps256(packed)));
@@ -199,10 +176,10 @@ std::size_t BatchedRng::polar_normals(double* out) {
   constexpr std::size_t kGroups = kTries / 16;
   alignas(64) std::array<float, kTries> log_s;
   for (std::size_t g = 0; g < kGroups; ++g)
-    _mm512_store_ps(&log_s[16 * g], _ZGVeN16v_logf(normal_tries(tries, g).s));
+    _mm512_store_ps(&log_s[16 * g], _ZGVeN16v_logf(polar_tries(tries, g).s));
   std::size_t n = 0;
   for (std::size_t g = 0; g < kGroups; ++g) {
-    const NormalTries t = normal_tries(tries, g);
+    const PolarTries t = polar_tries(tries, g);
     const __m512 f = polar_factor(t.s, _mm512_load_ps(&log_s[16 * g]));
     const auto accepted = static_cast<std::size_t>(__builtin_popcount(t.inside));
     store_compressed(out + n, t.inside, _mm512_mul_ps(t.x, f));
@@ -212,36 +189,33 @@ std::size_t BatchedRng::polar_normals(double* out) {
   return n;
 }
 
-void BatchedRng::refill_discs() {
-  DiscTries tries;
-  draw_tries(key_, kDiscBlocks, disc_refills_++, tries);
-  std::size_t n = 0;
-  for (std::size_t g = 0; g < kTries / 8; ++g) {
-    const TryGroup t = try_group(tries, g);
-    store_compressed(&disc_x_[n], t.inside, t.x);
-    store_compressed(&disc_y_[n], t.inside, t.y);
-    store_compressed(&disc_s_[n], t.inside, t.s);
-    n += static_cast<std::size_t>(__builtin_popcount(t.inside));
-  }
-  next_disc_ = 0;
-  discs_end_ = n;
+namespace {
+// A group's accepted points, appended at x, y, s; returns how many.
+std::size_t append_inside(const PolarTries& t, double* x, double* y, double* s) {
+  store_compressed(x, t.inside, t.x);
+  store_compressed(y, t.inside, t.y);
+  store_compressed(s, t.inside, t.s);
+  return static_cast<std::size_t>(__builtin_popcount(t.inside));
 }
+}  // namespace
 #else
 namespace {
-// The scalar form of the same tries, in the same order.
-template <class Visit>
-void for_each_inside(const DiscTries& tries, Visit visit) {
-  for (std::size_t g = 0; g < BatchedRng::kTries / 8; ++g) {
-    std::array<double, 8> x, y, s;
-    std::array<bool, 8> inside;
-    for (std::size_t l = 0; l < 8; ++l) {
-      x[l] = static_cast<std::int32_t>(tries.word[16 * g + l]) * kCoordinate;
-      y[l] = static_cast<std::int32_t>(tries.word[16 * g + 8 + l]) * kCoordinate;
-      s[l] = std::fma(x[l], x[l], y[l] * y[l]);
-      inside[l] = s[l] < 1.0 && s[l] > 0.0;
-    }
-    visit(x, y, s, inside);
+// The scalar form of the same tries, in the same order and with the same rounding.
+struct PolarTries {
+  std::array<float, 16> x, y, s;
+  std::array<bool, 16> inside;
+};
+PolarTries polar_tries(const DiscTries& tries, std::size_t g) {
+  PolarTries t;
+  for (std::size_t l = 0; l < 16; ++l) {
+    t.x[l] = static_cast<float>(static_cast<std::int32_t>(tries.word[32 * g + l])) *
+             static_cast<float>(kCoordinate);
+    t.y[l] = static_cast<float>(static_cast<std::int32_t>(tries.word[32 * g + 16 + l])) *
+             static_cast<float>(kCoordinate);
+    t.s[l] = std::fma(t.x[l], t.x[l], t.y[l] * t.y[l]);
+    t.inside[l] = t.s[l] < 1.0f && t.s[l] > 0.0f;
   }
+  return t;
 }
 }  // namespace
 
@@ -250,36 +224,36 @@ std::size_t BatchedRng::polar_normals(double* out) {
   draw_tries(key_, kNormalBlocks, normal_refills_++, tries);
   std::size_t n = 0;
   for (std::size_t g = 0; g < kTries / 16; ++g) {
-    std::array<float, 16> x, y, f;
-    std::array<bool, 16> inside;
-    for (std::size_t l = 0; l < 16; ++l) {
-      x[l] = static_cast<float>(static_cast<std::int32_t>(tries.word[32 * g + l])) *
-             static_cast<float>(kCoordinate);
-      y[l] = static_cast<float>(static_cast<std::int32_t>(tries.word[32 * g + 16 + l])) *
-             static_cast<float>(kCoordinate);
-      const float s = std::fma(x[l], x[l], y[l] * y[l]);
-      inside[l] = s < 1.0f && s > 0.0f;
-      f[l] = inside[l] ? std::sqrt(-2.0f * std::log(s) / s) : 0.0f;
-    }
+    const PolarTries t = polar_tries(tries, g);
+    std::array<float, 16> f;
     for (std::size_t l = 0; l < 16; ++l)
-      if (inside[l]) out[n++] = x[l] * f[l];
+      f[l] = t.inside[l] ? std::sqrt(-2.0f * std::log(t.s[l]) / t.s[l]) : 0.0f;
     for (std::size_t l = 0; l < 16; ++l)
-      if (inside[l]) out[n++] = y[l] * f[l];
+      if (t.inside[l]) out[n++] = t.x[l] * f[l];
+    for (std::size_t l = 0; l < 16; ++l)
+      if (t.inside[l]) out[n++] = t.y[l] * f[l];
   }
   return n;
 }
+
+namespace {
+std::size_t append_inside(const PolarTries& t, double* x, double* y, double* s) {
+  std::size_t n = 0;
+  for (std::size_t l = 0; l < 16; ++l)
+    if (t.inside[l]) x[n] = t.x[l], y[n] = t.y[l], s[n] = t.s[l], ++n;
+  return n;
+}
+}  // namespace
+#endif
 
 void BatchedRng::refill_discs() {
   DiscTries tries;
   draw_tries(key_, kDiscBlocks, disc_refills_++, tries);
   std::size_t n = 0;
-  for_each_inside(tries, [&](const auto& x, const auto& y, const auto& s, const auto& inside) {
-    for (std::size_t l = 0; l < 8; ++l)
-      if (inside[l]) disc_x_[n] = x[l], disc_y_[n] = y[l], disc_s_[n] = s[l], ++n;
-  });
+  for (std::size_t g = 0; g < kTries / 16; ++g)
+    n += append_inside(polar_tries(tries, g), &disc_x_[n], &disc_y_[n], &disc_s_[n]);
   next_disc_ = 0;
   discs_end_ = n;
 }
-#endif
 
 }  // namespace granular

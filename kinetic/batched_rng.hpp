@@ -106,7 +106,8 @@ class BatchedRng {
     discs(scratch[0], scratch[1], scratch[2], k);
     return {scratch[0], scratch[1], scratch[2]};
   }
-  // A point uniform in the unit disc with its squared radius s, 0 < s < 1.
+  // A point uniform in the unit disc with its squared radius s, 0 < s < 1, in single precision
+  // (the normals' tries; 24 bits resolve a collision normal's direction far below any statistic).
   struct DiscPoint {
     double x, y, s;
   };

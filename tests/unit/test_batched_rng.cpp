@@ -81,11 +81,10 @@ TEST(BatchedRng, BlocksAreRandom123Ars) {
 #endif
 
 // The normals and disc points are the polar method on the documented tries, recomputed here from
-// random_blocks. A refill's disc tries come in groups of eight: x from word 16 g + l, y from the
-// word eight after, in double precision. Its normals' tries come in groups of sixteen: x from
-// word 32 g + l, y from the word sixteen after, in single precision; each group gives its
-// accepted x-normals, then its y-normals. Single-precision rounding (libmvec's logf within
-// 4 ulp, estimates refined to about 1 ulp) bounds the difference by 1e-6 |z|.
+// random_blocks. A refill's tries come in groups of sixteen: x from word 32 g + l, y from the
+// word sixteen after, in single precision (so the disc points are exact here); each group of
+// normals gives its accepted x-normals, then its y-normals. Single-precision rounding (libmvec's
+// logf within 4 ulp, estimates refined to about 1 ulp) bounds the normals' difference by 1e-6 |z|.
 TEST(BatchedRng, NormalsAndDiscsArePolarOfTheirBlocks) {
   const std::uint64_t seed = 0xfeedbeef12ull;
   const BlockStream key = {static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
@@ -99,16 +98,16 @@ TEST(BatchedRng, NormalsAndDiscsArePolarOfTheirBlocks) {
       for (std::size_t c = 0; c < kCalls; ++c)
         random_blocks(key, kind, (refill * kCalls + c) * kBlocksPerCall,
                       words.data() + 4 * kBlocksPerCall * c);
-      const std::size_t width = kind == 1 ? 16 : 8;
-      for (std::size_t g = 0; g < BatchedRng::kTries / width; ++g) {
+      for (std::size_t g = 0; g < BatchedRng::kTries / 16; ++g) {
         std::vector<double> xs, ys;
-        for (std::size_t l = 0; l < width; ++l) {
-          const auto x_bits = static_cast<std::int32_t>(words[2 * width * g + l]);
-          const auto y_bits = static_cast<std::int32_t>(words[2 * width * g + width + l]);
+        for (std::size_t l = 0; l < 16; ++l) {
+          const float x =
+              static_cast<float>(static_cast<std::int32_t>(words[32 * g + l])) * 0x1.0p-31f;
+          const float y =
+              static_cast<float>(static_cast<std::int32_t>(words[32 * g + 16 + l])) * 0x1.0p-31f;
+          const float s = std::fma(x, x, y * y);
+          if (!(s > 0 && s < 1)) continue;
           if (kind == 2) {
-            const double x = x_bits * 0x1.0p-31, y = y_bits * 0x1.0p-31;
-            const double s = std::fma(x, x, y * y);
-            if (!(s > 0 && s < 1)) continue;
             const auto d = rng.disc();
             ASSERT_EQ(d.x, x);
             ASSERT_EQ(d.y, y);
@@ -116,10 +115,6 @@ TEST(BatchedRng, NormalsAndDiscsArePolarOfTheirBlocks) {
             ++discs;
             continue;
           }
-          const float x = static_cast<float>(x_bits) * 0x1.0p-31f;
-          const float y = static_cast<float>(y_bits) * 0x1.0p-31f;
-          const float s = std::fma(x, x, y * y);
-          if (!(s > 0 && s < 1)) continue;
           const double f = std::sqrt(-2.0 * std::log(static_cast<double>(s)) / s);
           xs.push_back(x * f), ys.push_back(y * f);
         }
