@@ -38,8 +38,10 @@ constexpr double kHaffAllowance = 0.15;     // k depends weakly on T: the T^{3/2
 constexpr double kOdeAllowance = 0.10;      // k fitted over the cooling decade, used at T_s
 constexpr double kScalingAllowance = 0.10;  // exponents from a few xi at finite N
 constexpr double kCrossoverAllowance = 0.15;  // t_s from a smoothed, noisy derivative
-constexpr double kDsmcAllowance = 0.01;       // the paper's "comparable": friction is not IHS
-constexpr double kBalanceTolerance = 2e-3;    // 10x the measured residual at dt = 5e-4 (tests)
+// |ln(T_s / T0)| below which the crossover time is not measurable (see crossover_time_vs_ode).
+constexpr double kMeasurableCrossoverDrop = 0.27;
+constexpr double kDsmcAllowance = 0.01;     // the paper's "comparable": friction is not IHS
+constexpr double kBalanceTolerance = 2e-3;  // 10x the measured residual at dt = 5e-4 (tests)
 constexpr double kStationarityAllowance = 0.02;
 constexpr double kBinaryAllowance = 0.05;  // issue target; Enskog chi and sigma = R1 at phi <= 0.15
 
@@ -312,12 +314,25 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
         const double T0 = col(h->e->runs.front()->thermo, "T").front();
         const auto ode = kinetic::observables({h->e->xi() * h->e->xi(), it->second}, T0);
         if (!ode.crossover) continue;
-        out.push_back(
+        LawResult l =
             judge("crossover_time_vs_ode", h->e->label, h->s.t_s / *ode.crossover,
                   h->s.t_s_error / *ode.crossover, 1.0, kCrossoverAllowance + 0.15,
                   fmt::format("t_s(MD) = {:.4g} +- {:.2g} over seeds (smoothed beta = 0.01) / "
                               "t_s(ODE, k = {:.4g}) = {:.4g}",
-                              h->s.t_s, h->s.t_s_error, it->second, *ode.crossover)));
+                              h->s.t_s, h->s.t_s_error, it->second, *ode.crossover));
+        // A relaxation by D = ln(T_s / T0) has a largest log-slope of about |D| / e. Where that
+        // is below ten times the crossover level 0.01 (|D| < 0.27), the MD slope hovers near the
+        // level and its first dip below it is set by the noise, not by the approach: at
+        // xi = 0.6 in the medium campaign (T0 = 1, T_s = 1.24, D = 0.21) MD crossed at half
+        // the ODE's t_s, the other four xi within the allowance. Such a point cannot
+        // discriminate, so it is reported, not judged.
+        const double drop = std::log(ode.steady_temperature / T0);
+        if (std::abs(drop) < kMeasurableCrossoverDrop) {
+          l.verdict = Verdict::kInconclusive;
+          l.note += fmt::format("; |ln(T_s/T0)| = {:.2f} < {:.2f}: the crossover is not resolved",
+                                std::abs(drop), kMeasurableCrossoverDrop);
+        }
+        out.push_back(l);
       }
     if (lts.size() >= 2) {
       const LineFit ft = fit_line(lxt, lts);

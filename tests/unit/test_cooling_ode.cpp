@@ -147,3 +147,29 @@ TEST(Observables, SteadyStateTauAndCrossover) {
   ASSERT_TRUE(o1.crossover && o2.crossover);
   EXPECT_NEAR(*o1.crossover / *o2.crossover, std::cbrt(4.0), 0.05 * std::cbrt(4.0));
 }
+
+// Why the validator reports crossover_time_vs_ode as inconclusive below |ln(T_s/T0)| = 0.27: a
+// relaxation by D = ln(T_s/T0) has a largest log-slope |d ln T / d ln t| of about |D| / e (exact
+// for a linear relaxation, ln T - ln T_s = -D e^{-t/tau}), so below 0.27 the slope never rises
+// past ten times the crossover level 0.01 and the MD crossover is set by noise. Checked on the
+// closed form of the reduced model for the medium campaign's k = 0.2613, T0 = 1 and its xi.
+TEST(Observables, LargestLogSlopeIsAboutTheDropOverE) {
+  const double k = 0.2613, T0 = 1.0;
+  for (const double xi : {0.15, 0.25, 0.4, 0.6, 0.9}) {
+    const CoolingModel m{xi * xi, k};
+    const ClosedForm c(m, T0);
+    double peak = 0;
+    for (double lt = std::log(1e-3); lt < std::log(1e3); lt += 0.01) {
+      const double t = std::exp(lt), h = 1e-4;
+      const double slope =
+          (std::log(c.temperature(t * std::exp(h))) - std::log(c.temperature(t * std::exp(-h)))) /
+          (2 * h);
+      peak = std::max(peak, std::abs(slope));
+    }
+    const double drop = std::abs(std::log(m.steady_temperature() / T0));
+    // The nonlinear relaxation moves the peak from the linear |D|/e by 0.94x (heated from
+    // below, xi = 0.9) to 1.04x (cooled, xi = 0.15); 10% covers both.
+    EXPECT_NEAR(peak * std::numbers::e / drop, 1.0, 0.1) << "xi = " << xi;
+    EXPECT_EQ(peak < 0.1, drop < 0.27) << "xi = " << xi << ": peak " << peak << ", |D| " << drop;
+  }
+}
