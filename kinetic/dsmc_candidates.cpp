@@ -146,7 +146,7 @@ __m512d collide_lanes(double e, __mmask8 accepted, Records& a, Records& b, __m51
 
 // Eight candidates at once, one per lane, where that is the scalar loop's result: no molecule
 // appears twice among them (else a later one must see the earlier collision) and none is faster
-// than g_max (else the bound rises in the middle). Otherwise, about one group in 200 at
+// than g_max (else the bound rises in the middle). Otherwise, about one group in 900 at
 // N = 1e5, the scalar loop takes the group.
 StepCollisions collide_ihs_avx512(std::vector<Molecule>& gas, const CandidateChunk& chunk,
                                   std::int64_t step, bool lazy_noise, const NoiseWidths& widths,
