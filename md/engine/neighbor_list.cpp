@@ -141,7 +141,8 @@ void NeighborList::fill(const Particles& p, const Box& box) {
   std::vector<std::size_t> region(threads + 1, 0), used(threads, 0), block_end(threads + 1, 0);
   std::vector<std::vector<std::int32_t>> overflow(threads);
   bool overflowed = false;
-#pragma omp parallel num_threads(static_cast <int>(threads))
+  const int team = static_cast<int>(threads);  // the blocks above are sized for this team
+#pragma omp parallel num_threads(team)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t lo = n * t / threads, hi = n * (t + 1) / threads;
