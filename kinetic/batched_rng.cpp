@@ -103,7 +103,7 @@ void draw_tries(const BlockStream& key, Kind kind, std::uint64_t refill, DiscTri
     random_blocks(key, kind, (refill * kCalls + c) * kBlocksPerCall,
                   tries.word.data() + 4 * kBlocksPerCall * c);
 }
-constexpr double kCoordinate = 0x1.0p-31;  // int32 -> [-1, 1)
+constexpr float kCoordinate = 0x1.0p-31f;  // int32 -> [-1, 1), exact in single precision
 
 }  // namespace
 
@@ -135,7 +135,7 @@ struct PolarTries {
 };
 PolarTries polar_tries(const DiscTries& tries, std::size_t g) {
   const auto* w = reinterpret_cast<const __m512i*>(tries.word.data() + 32 * g);
-  const __m512 scale = _mm512_set1_ps(static_cast<float>(kCoordinate));
+  const __m512 scale = _mm512_set1_ps(kCoordinate);
   PolarTries t;
   t.x = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_load_si512(w)), scale);
   t.y = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_load_si512(w + 1)), scale);
@@ -208,10 +208,9 @@ struct PolarTries {
 PolarTries polar_tries(const DiscTries& tries, std::size_t g) {
   PolarTries t;
   for (std::size_t l = 0; l < 16; ++l) {
-    t.x[l] = static_cast<float>(static_cast<std::int32_t>(tries.word[32 * g + l])) *
-             static_cast<float>(kCoordinate);
-    t.y[l] = static_cast<float>(static_cast<std::int32_t>(tries.word[32 * g + 16 + l])) *
-             static_cast<float>(kCoordinate);
+    t.x[l] = static_cast<float>(static_cast<std::int32_t>(tries.word[32 * g + l])) * kCoordinate;
+    t.y[l] =
+        static_cast<float>(static_cast<std::int32_t>(tries.word[32 * g + 16 + l])) * kCoordinate;
     t.s[l] = std::fma(t.x[l], t.x[l], t.y[l] * t.y[l]);
     t.inside[l] = t.s[l] < 1.0f && t.s[l] > 0.0f;
   }

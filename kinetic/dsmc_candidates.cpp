@@ -55,6 +55,15 @@ double collide_ihs(double e, Vec& vi, Vec& vj, const Vec& g, double g2, BatchedR
   return 0.25 * (1.0 - e * e) * gm * q;  // reduced mass 1/2
 }
 
+namespace {
+// The scalar loop's collision: collide_ihs with the next disc point.
+auto ihs_collider(double e, BatchedRng& rng) {
+  return [e, &rng](Vec& vi, Vec& vj, const Vec& g, double g2) {
+    return collide_ihs(e, vi, vj, g, g2, rng.disc());
+  };
+}
+}  // namespace
+
 #ifdef GRANULAR_AVX512_CANDIDATES
 namespace {
 
@@ -152,9 +161,7 @@ StepCollisions collide_ihs_avx512(std::vector<Molecule>& gas, const CandidateChu
                                   std::int64_t step, bool lazy_noise, const NoiseWidths& widths,
                                   double e, AcceptanceBound& bound, BatchedRng& rng) {
   constexpr std::size_t kLanes = 8, kAhead = 16;
-  auto collide = [&](Vec& vi, Vec& vj, const Vec& g, double g2) {
-    return collide_ihs(e, vi, vj, g, g2, rng.disc());
-  };
+  const auto collide = ihs_collider(e, rng);
   StepCollisions out;
   const __m512i step_lanes = _mm512_set1_epi64(step);
   std::size_t c = 0;
@@ -224,9 +231,7 @@ StepCollisions collide_ihs_chunk(std::vector<Molecule>& gas, const CandidateChun
   (void)kernel;
   StepCollisions out;
   candidate_loop(gas, chunk, 0, chunk.count, step, lazy_noise, widths, bound, out,
-                 [&](Vec& vi, Vec& vj, const Vec& g, double g2) {
-                   return collide_ihs(e, vi, vj, g, g2, rng.disc());
-                 });
+                 ihs_collider(e, rng));
   return out;
 }
 
