@@ -5,9 +5,10 @@
 #if defined(__AVX512F__) && defined(__AVX512DQ__)
 #include <immintrin.h>
 // GCC 12.2 warns of its own _mm512_undefined_* placeholders where these intrinsics are inlined
-// (GCC PR 105593, a false positive). The warning is judged at the call sites, so it is off for
+// (GCC PR 105593, a false positive). The warnings are judged at the call sites, so they are off for
 // this file's AVX-512 code, which has no uninitialised values of its own.
 #pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #define GRANULAR_AVX512_RNG 1
 // glibc's libmvec (part of libc6; libm.so pulls it in as needed): the 16-lane logf gcc calls
 // under -ffast-math, called directly so that the rest of this file keeps IEEE semantics. Its
@@ -190,12 +191,23 @@ std::size_t BatchedRng::polar_normals(double* out) {
 }
 
 namespace {
-// A group's accepted points, appended at x, y, s; returns how many.
-std::size_t append_inside(const PolarTries& t, double* x, double* y, double* s) {
+// A group's accepted points, appended at x, y; returns how many.
+std::size_t append_inside(const PolarTries& t, double* x, double* y) {
   store_compressed(x, t.inside, t.x);
   store_compressed(y, t.inside, t.y);
-  store_compressed(s, t.inside, t.s);
   return static_cast<std::size_t>(__builtin_popcount(t.inside));
+}
+
+// s and root of the points [0, n) from their coordinates, as disc_radii below, eight at a time
+// (the arrays are readable to the next multiple of eight).
+void disc_radii(const double* x, const double* y, double* s, double* root, std::size_t n) {
+  for (std::size_t k = 0; k < n; k += 8) {
+    const __m512d px = _mm512_load_pd(x + k), py = _mm512_load_pd(y + k);
+    const __m512d sk = _mm512_fmadd_pd(px, px, _mm512_mul_pd(py, py));
+    const __m512d rest = _mm512_max_pd(_mm512_sub_pd(_mm512_set1_pd(1.0), sk), _mm512_setzero_pd());
+    _mm512_store_pd(s + k, sk);
+    _mm512_store_pd(root + k, _mm512_mul_pd(_mm512_set1_pd(2.0), _mm512_sqrt_pd(rest)));
+  }
 }
 }  // namespace
 #else
@@ -236,11 +248,20 @@ std::size_t BatchedRng::polar_normals(double* out) {
 }
 
 namespace {
-std::size_t append_inside(const PolarTries& t, double* x, double* y, double* s) {
+std::size_t append_inside(const PolarTries& t, double* x, double* y) {
   std::size_t n = 0;
   for (std::size_t l = 0; l < 16; ++l)
-    if (t.inside[l]) x[n] = t.x[l], y[n] = t.y[l], s[n] = t.s[l], ++n;
+    if (t.inside[l]) x[n] = t.x[l], y[n] = t.y[l], ++n;
   return n;
+}
+
+// s = x^2 + y^2 in double precision from the single-precision coordinates, and
+// root = 2 sqrt(1 - s), held at 0 where s rounds to 1 (the float test s < 1 admits that).
+void disc_radii(const double* x, const double* y, double* s, double* root, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) {
+    s[k] = std::fma(x[k], x[k], y[k] * y[k]);
+    root[k] = 2.0 * std::sqrt(std::max(1.0 - s[k], 0.0));
+  }
 }
 }  // namespace
 #endif
@@ -250,7 +271,8 @@ void BatchedRng::refill_discs() {
   draw_tries(key_, kDiscBlocks, disc_refills_++, tries);
   std::size_t n = 0;
   for (std::size_t g = 0; g < kTries / 16; ++g)
-    n += append_inside(polar_tries(tries, g), &disc_x_[n], &disc_y_[n], &disc_s_[n]);
+    n += append_inside(polar_tries(tries, g), &disc_x_[n], &disc_y_[n]);
+  disc_radii(disc_x_.data(), disc_y_.data(), disc_s_.data(), disc_root_.data(), n);
   next_disc_ = 0;
   discs_end_ = n;
 }

@@ -80,41 +80,45 @@ class BatchedRng {
       next_normal_ += take, out += take, n -= take;
     }
   }
-  // n disc points into x, y, s: the same as n calls of disc().
-  void discs(double* x, double* y, double* s, std::size_t n) {
+  // n disc points into x, y, s, root: the same as n calls of disc().
+  void discs(double* x, double* y, double* s, double* root, std::size_t n) {
     while (n > 0) {
       if (next_disc_ == discs_end_) refill_discs();
       const std::size_t take = std::min(n, discs_end_ - next_disc_);
       std::copy_n(&disc_x_[next_disc_], take, x);
       std::copy_n(&disc_y_[next_disc_], take, y);
       std::copy_n(&disc_s_[next_disc_], take, s);
-      next_disc_ += take, x += take, y += take, s += take, n -= take;
+      std::copy_n(&disc_root_[next_disc_], take, root);
+      next_disc_ += take, x += take, y += take, s += take, root += take, n -= take;
     }
   }
-  // k <= 8 consecutive disc points, as k calls of disc() would give them: pointers to their x, y
-  // and s, each readable for eight entries. In place where the buffer holds them, else through
-  // `scratch` (three arrays of eight).
+  // k <= 8 consecutive disc points, as k calls of disc() would give them: pointers to their x,
+  // y, s and root, each readable for eight entries. In place where the buffer holds them, else
+  // through `scratch` (four arrays of eight).
   struct DiscRun {
-    const double *x, *y, *s;
+    const double *x, *y, *s, *root;
   };
-  DiscRun disc_run(std::size_t k, double (&scratch)[3][8]) {
+  DiscRun disc_run(std::size_t k, double (&scratch)[4][8]) {
     if (discs_end_ - next_disc_ >= k) {
-      const DiscRun run = {&disc_x_[next_disc_], &disc_y_[next_disc_], &disc_s_[next_disc_]};
+      const DiscRun run = {&disc_x_[next_disc_], &disc_y_[next_disc_], &disc_s_[next_disc_],
+                           &disc_root_[next_disc_]};
       next_disc_ += k;
       return run;
     }
-    discs(scratch[0], scratch[1], scratch[2], k);
-    return {scratch[0], scratch[1], scratch[2]};
+    discs(scratch[0], scratch[1], scratch[2], scratch[3], k);
+    return {scratch[0], scratch[1], scratch[2], scratch[3]};
   }
-  // A point uniform in the unit disc with its squared radius s, 0 < s < 1, in single precision
-  // (the normals' tries; 24 bits resolve a collision normal's direction far below any statistic).
+  // A point uniform in the unit disc: coordinates in single precision (the normals' tries; 24
+  // bits resolve a collision normal's direction far below any statistic), the squared radius
+  // s = x^2 + y^2 (0 < s <= 1) and root = 2 sqrt(1 - s) in double precision, so that Marsaglia's
+  // point on the sphere (root x, root y, 1 - 2 s) has unit length to double rounding.
   struct DiscPoint {
-    double x, y, s;
+    double x, y, s, root;
   };
   DiscPoint disc() {
     if (next_disc_ == discs_end_) refill_discs();
     const std::size_t k = next_disc_++;
-    return {disc_x_[k], disc_y_[k], disc_s_[k]};
+    return {disc_x_[k], disc_y_[k], disc_s_[k], disc_root_[k]};
   }
 
  private:
@@ -131,7 +135,8 @@ class BatchedRng {
   std::size_t next_disc_ = 0, discs_end_ = 0;
   alignas(64) std::array<std::uint64_t, kWords> words_{};
   alignas(64) std::array<double, kMaxNormalsPerRefill> normals_{};
-  alignas(64) std::array<double, kTries + 8> disc_x_{}, disc_y_{}, disc_s_{};  // 8 readable beyond
+  // Eight entries readable beyond the last point.
+  alignas(64) std::array<double, kTries + 8> disc_x_{}, disc_y_{}, disc_s_{}, disc_root_{};
 };
 
 }  // namespace granular

@@ -101,8 +101,8 @@ double collide(const CollisionMap& map, Vec& vi, Vec& vj, const Vec& g, double g
   const Vec e2 = {u[1] * e1[2] - u[2] * e1[1], u[2] * e1[0] - u[0] * e1[2],
                   u[0] * e1[1] - u[1] * e1[0]};
   // A uniform azimuth as (cos 2a, sin 2a) of the disc point's angle a: no trigonometry.
-  const auto [x, y, s] = rng.disc();
-  const double cp = (x * x - y * y) / s, sp = 2.0 * x * y / s;
+  const auto d = rng.disc();
+  const double cp = (d.x * d.x - d.y * d.y) / d.s, sp = 2.0 * d.x * d.y / d.s;
   const auto c = map.exit_fractions(gabs, b);
   Vec g_new;
   for (int k = 0; k < 3; ++k) g_new[k] = gabs * (c[0] * u[k] + c[1] * (cp * e1[k] + sp * e2[k]));

@@ -38,21 +38,20 @@ void CandidateChunk::draw(std::size_t n, std::uint64_t particles, bool lazy_nois
 }
 
 // The normal n has pdf proportional to n.g on the hemisphere around g: the direction of
-// m = g + |g| u, for u a uniform unit vector, has exactly that (Lambertian) law. m is left
-// unnormalised: the impulse (1+e)/2 (n.g) n = (1+e)/2 (m.g) m / |m|^2 needs one division and no
-// further square root. u is Marsaglia's (1972) map of the disc point onto the sphere.
+// m = g + |g| u, for u a uniform unit vector, has exactly that (Lambertian) law. With |u| = 1,
+// m.g = |g|^2 (1 + u.g/|g|) and |m|^2 = 2 m.g, so the impulse (1+e)/2 (n.g) n is (1+e)/4 m: no
+// normalisation, no division, and the energy lost is (1-e^2)/4 (n.g)^2 = (1-e^2)/8 m.g. u is
+// Marsaglia's (1972) map of the disc point onto the sphere, of unit length to double rounding
+// (BatchedRng::DiscPoint). At the antipode u = -g/|g|, m = 0: the grazing limit, no impulse.
 double collide_ihs(double e, Vec& vi, Vec& vj, const Vec& g, double g2, BatchedRng::DiscPoint d) {
   const double gabs = std::sqrt(g2);
-  const double r = 2.0 * std::sqrt(1.0 - d.s) * gabs;
-  Vec m = {std::fma(r, d.x, g[0]), std::fma(r, d.y, g[1]), std::fma(gabs, 1.0 - 2.0 * d.s, g[2])};
-  double m2 = norm2(m);
-  if (m2 < 1e-24 * g2) m = g, m2 = g2;  // the measure-zero antipode
-  const double gm = dot(m, g);
-  const double q = gm / m2;
-  const double impulse = 0.5 * (1.0 + e) * q;
+  const double r = d.root * gabs;
+  const Vec m = {std::fma(r, d.x, g[0]), std::fma(r, d.y, g[1]),
+                 std::fma(gabs, 1.0 - 2.0 * d.s, g[2])};
+  const double impulse = 0.25 * (1.0 + e);
   for (int a = 0; a < 3; ++a) vi[a] = std::fma(-impulse, m[a], vi[a]);
   for (int a = 0; a < 3; ++a) vj[a] = std::fma(impulse, m[a], vj[a]);
-  return 0.25 * (1.0 - e * e) * gm * q;  // reduced mass 1/2
+  return 0.125 * (1.0 - e * e) * dot(m, g);  // reduced mass 1/2
 }
 
 namespace {
@@ -110,7 +109,8 @@ __m512d lanes_norm2(__m512d a, __m512d b, __m512d c) {
   return _mm512_fmadd_pd(c, c, _mm512_fmadd_pd(b, b, _mm512_mul_pd(a, a)));
 }
 
-// The scalar NoiseWidths::catch_up on eight lanes: the width sqrt(k xi^2 dt) is the table's value.
+// The scalar NoiseWidths::catch_up on eight lanes: the width sqrt(k xi^2 dt) is the table's value
+// (computed here, which is as fast as a gather from the table).
 void catch_up_lanes(Records& r, __m512i step, const NoiseWidths& widths, const double* z,
                     std::size_t stride) {
   const __m512d pending = _mm512_cvtepi64_pd(_mm512_sub_epi64(step, _mm512_castpd_si512(r.step)));
@@ -125,32 +125,26 @@ void catch_up_lanes(Records& r, __m512i step, const NoiseWidths& widths, const d
 // lane's energy loss.
 __m512d collide_lanes(double e, __mmask8 accepted, Records& a, Records& b, __m512d gx, __m512d gy,
                       __m512d gz, __m512d g2, BatchedRng& rng) {
-  double scratch[3][8] = {};
+  double scratch[4][8] = {};
   const auto run = rng.disc_run(static_cast<std::size_t>(__builtin_popcount(accepted)), scratch);
   const __m512d x = _mm512_maskz_expand_pd(accepted, _mm512_loadu_pd(run.x));
   const __m512d y = _mm512_maskz_expand_pd(accepted, _mm512_loadu_pd(run.y));
   const __m512d s = _mm512_maskz_expand_pd(accepted, _mm512_loadu_pd(run.s));
-  const __m512d one = _mm512_set1_pd(1.0);
+  const __m512d root = _mm512_maskz_expand_pd(accepted, _mm512_loadu_pd(run.root));
   const __m512d gabs = _mm512_sqrt_pd(g2);
-  const __m512d r = _mm512_mul_pd(
-      _mm512_mul_pd(_mm512_set1_pd(2.0), _mm512_sqrt_pd(_mm512_sub_pd(one, s))), gabs);
-  __m512d mx = _mm512_fmadd_pd(r, x, gx), my = _mm512_fmadd_pd(r, y, gy);
-  __m512d mz = _mm512_fmadd_pd(gabs, _mm512_sub_pd(one, _mm512_mul_pd(_mm512_set1_pd(2.0), s)), gz);
-  __m512d m2 = lanes_norm2(mx, my, mz);
-  const __mmask8 antipode =
-      _mm512_cmp_pd_mask(m2, _mm512_mul_pd(_mm512_set1_pd(1e-24), g2), _CMP_LT_OQ);
-  mx = _mm512_mask_blend_pd(antipode, mx, gx), my = _mm512_mask_blend_pd(antipode, my, gy);
-  mz = _mm512_mask_blend_pd(antipode, mz, gz), m2 = _mm512_mask_blend_pd(antipode, m2, g2);
-  const __m512d gm = _mm512_fmadd_pd(mz, gz, _mm512_fmadd_pd(my, gy, _mm512_mul_pd(mx, gx)));
-  const __m512d q = _mm512_div_pd(gm, m2);
-  const __m512d impulse = _mm512_mul_pd(_mm512_set1_pd(0.5 * (1.0 + e)), q);
+  const __m512d r = _mm512_mul_pd(root, gabs);
+  const __m512d mx = _mm512_fmadd_pd(r, x, gx), my = _mm512_fmadd_pd(r, y, gy);
+  const __m512d mz = _mm512_fmadd_pd(
+      gabs, _mm512_sub_pd(_mm512_set1_pd(1.0), _mm512_mul_pd(_mm512_set1_pd(2.0), s)), gz);
+  const __m512d impulse = _mm512_set1_pd(0.25 * (1.0 + e));
   a.x = _mm512_mask_blend_pd(accepted, a.x, _mm512_fnmadd_pd(impulse, mx, a.x));
   a.y = _mm512_mask_blend_pd(accepted, a.y, _mm512_fnmadd_pd(impulse, my, a.y));
   a.z = _mm512_mask_blend_pd(accepted, a.z, _mm512_fnmadd_pd(impulse, mz, a.z));
   b.x = _mm512_mask_blend_pd(accepted, b.x, _mm512_fmadd_pd(impulse, mx, b.x));
   b.y = _mm512_mask_blend_pd(accepted, b.y, _mm512_fmadd_pd(impulse, my, b.y));
   b.z = _mm512_mask_blend_pd(accepted, b.z, _mm512_fmadd_pd(impulse, mz, b.z));
-  return _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(0.25 * (1.0 - e * e)), gm), q);
+  const __m512d gm = _mm512_fmadd_pd(mz, gz, _mm512_fmadd_pd(my, gy, _mm512_mul_pd(mx, gx)));
+  return _mm512_mul_pd(_mm512_set1_pd(0.125 * (1.0 - e * e)), gm);
 }
 
 // Eight candidates at once, one per lane, where that is the scalar loop's result: no molecule
@@ -195,11 +189,11 @@ StepCollisions collide_ihs_avx512(std::vector<Molecule>& gas, const CandidateChu
         _mm512_cmp_pd_mask(_mm512_mul_pd(threshold, threshold), g2, _CMP_LT_OQ);
     if (accepted) {
       alignas(64) double lost[kLanes];
-      _mm512_store_pd(lost, collide_lanes(e, accepted, a, b, gx, gy, gz, g2, rng));
-      // In candidate order, as the scalar loop sums; over the set bits only, since a test of
-      // every lane would mispredict about twice a group.
-      for (unsigned bits = accepted; bits != 0; bits &= bits - 1)
-        out.lost += lost[__builtin_ctz(bits)];
+      _mm512_store_pd(lost, _mm512_maskz_mov_pd(
+                                accepted, collide_lanes(e, accepted, a, b, gx, gy, gz, g2, rng)));
+      // In candidate order, as the scalar loop sums, with no branch: a rejected lane adds +0,
+      // which leaves the sum's bits as they are (the sum starts at +0, so it is never -0).
+      for (std::size_t l = 0; l < kLanes; ++l) out.lost += lost[l];
       out.accepted += __builtin_popcount(accepted);
     }
     store_records(gas, &chunk.first[c], a);

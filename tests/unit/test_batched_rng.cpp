@@ -3,6 +3,7 @@
 // are standard normals.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -111,7 +112,12 @@ TEST(BatchedRng, NormalsAndDiscsArePolarOfTheirBlocks) {
             const auto d = rng.disc();
             ASSERT_EQ(d.x, x);
             ASSERT_EQ(d.y, y);
-            ASSERT_EQ(d.s, s);
+            const double sd = std::fma(double{x}, double{x}, double{y} * y);
+            ASSERT_EQ(d.s, sd);
+            ASSERT_EQ(d.root, 2 * std::sqrt(std::max(1 - sd, 0.0)));
+            // Marsaglia's point on the sphere is of unit length to double rounding.
+            const double ux = d.root * x, uy = d.root * y, uz = 1 - 2 * d.s;
+            ASSERT_NEAR(ux * ux + uy * uy + uz * uz, 1.0, 1e-15);
             ++discs;
             continue;
           }
@@ -142,13 +148,14 @@ TEST(BatchedRng, BulkDrawsAreTheSequentialDraws) {
   bulk.words(w.data(), 7);
   bulk.words(w.data() + 7, w.size() - 7);
   for (const std::uint64_t v : w) ASSERT_EQ(v, one.bits());
-  std::vector<double> x(300), y(300), s(300);
-  bulk.discs(x.data(), y.data(), s.data(), x.size());
+  std::vector<double> x(300), y(300), s(300), root(300);
+  bulk.discs(x.data(), y.data(), s.data(), root.data(), x.size());
   for (std::size_t k = 0; k < x.size(); ++k) {
     const auto d = one.disc();
     ASSERT_EQ(x[k], d.x);
     ASSERT_EQ(y[k], d.y);
     ASSERT_EQ(s[k], d.s);
+    ASSERT_EQ(root[k], d.root);
   }
 }
 
