@@ -38,35 +38,75 @@ struct VdfHistogram {
   double counted = 0;
 };
 
-// A sample in two passes over the gas. First every molecule's noise is brought up to date (three
-// normals each, drawn in bulk) and the velocities summed; then the mean is removed (the noise's
-// mean kick, exactly), and the moments relative to it and, if asked, the VDF are taken. The
-// VDF's scale uses T from the first pass's sums, equal to the moments' T up to rounding.
+// The moments of the gas relative to `mean`, which is subtracted from every velocity, each
+// molecule averaged over its pending noise (VelocityMoments::add_with_noise). In eight-lane
+// sums: the polynomials are most of a sample's arithmetic.
+VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec& mean,
+                                           double per_step, std::int64_t step) {
+  double v2 = 0, v4 = 0, v6 = 0, v8 = 0;
+  const std::size_t N = gas.size();
+  // Read-only, and the mean removed in a loop of its own: the stores of the shifted components,
+  // mixed with loads of the records, stalled on forwarding and cost as much as the arithmetic.
+#pragma omp simd reduction(+ : v2, v4, v6, v8)
+  for (std::size_t i = 0; i < N; ++i) {
+    const Molecule& u = gas[i];
+    const double wx = u.v[0] - mean[0], wy = u.v[1] - mean[1], wz = u.v[2] - mean[2];
+    const double w2 = wx * wx + wy * wy + wz * wz;
+    const double s = per_step * static_cast<double>(step - u.noise_step);
+    const double w4 = w2 * w2, s2 = s * s;
+    v2 += w2 + 3 * s;
+    v4 += w4 + 10 * w2 * s + 15 * s2;
+    v6 += w4 * w2 + 21 * w4 * s + 105 * w2 * s2 + 105 * s2 * s;
+    v8 += w4 * w4 + 36 * w4 * w2 * s + 378 * w4 * s2 + 1260 * w2 * s2 * s + 945 * s2 * s2;
+  }
+  for (Molecule& u : gas)
+    for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
+  VelocityMoments m;
+  m.n = static_cast<double>(N), m.v2 = v2, m.v4 = v4, m.v6 = v6, m.v8 = v8;
+  return m;
+}
+
+// A sample in two passes over the gas: the velocities summed, then the mean removed (the noise's
+// mean kick, exactly) and the moments relative to it taken.
+//
+// The white noise pending on a molecule since it was last brought up to date is a Gaussian of
+// known variance s per component. Where no VDF is asked for, it stays pending and the molecule
+// enters the moments averaged over it (VelocityMoments::add_with_noise): a Rao-Blackwellised
+// sample, unbiased and of smaller variance than one draw, with no normals to draw (three per
+// molecule made the sample a fifth of a run's time). It leaves out only the pending noise's share
+// of the mean, a relative O(s / (N T)) ~ 1e-7 in the moments. A VDF needs the velocities
+// themselves: then the noise is drawn and applied first (three normals per molecule, in bulk),
+// and s = 0. The VDF's scale uses T from the first pass's sums.
 VelocityMoments take_sample(Gas& gas, std::int64_t step, bool lazy_noise, BatchedRng& noise_rng,
                             Vec& mean, VdfHistogram* vdf) {
   const std::size_t N = gas.m.size();
   Vec sum = {0, 0, 0}, sum2 = {0, 0, 0};  // per component: independent chains of additions
-  constexpr std::size_t kBatch = 256;
-  std::array<double, 3 * kBatch> z;
-  for (std::size_t begin = 0; begin < N; begin += kBatch) {
-    const std::size_t end = std::min(N, begin + kBatch);
-    if (lazy_noise) noise_rng.normals(z.data(), 3 * (end - begin));
-    for (std::size_t i = begin; i < end; ++i) {
-      Molecule& u = gas.m[i];
-      if (lazy_noise) gas.widths.catch_up(u, step, &z[3 * (i - begin)], 1);
-      for (int a = 0; a < 3; ++a) sum[a] += u.v[a], sum2[a] += u.v[a] * u.v[a];
+  if (lazy_noise && vdf) {
+    constexpr std::size_t kBatch = 256;
+    std::array<double, 3 * kBatch> z;
+    for (std::size_t begin = 0; begin < N; begin += kBatch) {
+      const std::size_t end = std::min(N, begin + kBatch);
+      noise_rng.normals(z.data(), 3 * (end - begin));
+      for (std::size_t i = begin; i < end; ++i)
+        gas.widths.catch_up(gas.m[i], step, &z[3 * (i - begin)], 1);
     }
   }
+  for (const Molecule& u : gas.m)
+    for (int a = 0; a < 3; ++a) sum[a] += u.v[a], sum2[a] += u.v[a] * u.v[a];
   for (int a = 0; a < 3; ++a) mean[a] = sum[a] / static_cast<double>(N);
   const double T = ((sum2[0] + sum2[1] + sum2[2]) / static_cast<double>(N) - norm2(mean)) / 3.0;
   const double to_bin = VdfHistogram::kBins / (2 * VdfHistogram::kCMax * std::sqrt(2.0 * T));
+  const double per_step = lazy_noise ? gas.widths.per_step : 0.0;
+  if (!vdf)
+    return moments_with_pending_noise(gas.m, mean, lazy_noise ? gas.widths.per_step : 0.0, step);
   // Two sets of sums, for even and odd molecules, halve the chains of dependent additions; one
   // integer histogram per component keeps a run of hits on one bin from waiting on itself.
   VelocityMoments even, odd;
   std::array<std::array<std::int64_t, VdfHistogram::kBins>, 3> hits{};
   auto measure = [&](Molecule& u, VelocityMoments& m) {
     for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
-    m.add(u.v[0] * u.v[0] + u.v[1] * u.v[1] + u.v[2] * u.v[2]);
+    m.add_with_noise(u.v[0] * u.v[0] + u.v[1] * u.v[1] + u.v[2] * u.v[2],
+                     per_step * static_cast<double>(step - u.noise_step));
     if (vdf)
       for (int a = 0; a < 3; ++a) {
         const double k = u.v[a] * to_bin + VdfHistogram::kBins / 2.0;
@@ -301,8 +341,13 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
       energy = reference_energy;
     }
     if (step % sample_steps == 0) {
+      // The VDF from the first sample after burn-in and every fourth after it: under lazy noise
+      // such a sample draws the pending noise of every molecule (take_sample), and samples a
+      // mean free time apart are correlated, so the others would add little to it.
+      constexpr std::size_t kVdfEvery = 4;
+      const bool with_vdf = step > burn_steps && a2s.size() % kVdfEvery == 0;
       const VelocityMoments m =
-          take_sample(gas, step, lazy_noise, noise_rng, mean, step > burn_steps ? &vdf : nullptr);
+          take_sample(gas, step, lazy_noise, noise_rng, mean, with_vdf ? &vdf : nullptr);
       out.max_momentum = std::max(out.max_momentum, std::sqrt(norm2(mean)));
       if (heated) energy = 1.5 * static_cast<double>(N) * m.temperature();
       const SonineCoefficients s = m.sonine();

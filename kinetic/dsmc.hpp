@@ -51,9 +51,10 @@ struct DsmcResult {
   double g_max = 0;                  // the acceptance bound at the end
   std::int64_t collisions = 0, candidates = 0, g_max_updates = 0;
   double wall_seconds = 0;
-  std::vector<std::array<double, 5>> series;     // t, T, a2, a3, a4 at every sample
-  double max_momentum = 0;                       // largest |sum v| / N seen at a sample
-  std::vector<double> vdf_centres, vdf_density;  // c_x = v_x / sqrt(2T), pooled after burn-in
+  std::vector<std::array<double, 5>> series;  // t, T, a2, a3, a4 at every sample
+  double max_momentum = 0;                    // largest |sum v| / N seen at a sample
+  // c_x = v_x / sqrt(2T), pooled over every fourth sample after burn-in
+  std::vector<double> vdf_centres, vdf_density;
 };
 
 // The steady temperature that first-Sonine theory predicts for the parameters (sets dt).

@@ -1,7 +1,9 @@
 // The Sonine estimator at the edges: N = 1 and T = 0 are refused; N = 2 and N = 10 are exact.
+// The moments averaged over pending Gaussian noise are those of the noisy velocities.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "sonine.hpp"
 
@@ -40,4 +42,58 @@ TEST(SonineEstimator, MatchesTheMomentFormulasForTenVelocities) {
   EXPECT_NEAR(s.a2, 0.6 * v4 / (v2 * v2) - 1, 1e-13);  // THEORY.md: a2 = (3/5) <v^4>/<v^2>^2 - 1
   const double c6 = v6 / std::pow(2 * v2 / 3, 3);
   EXPECT_NEAR(s.a3, 1 + 3 * s.a2 - c6 / (105.0 / 8), 1e-13);
+}
+
+// add_with_noise(|w|^2, s) against 1e6 draws of |w + Z|^{2k}, Z ~ N(0, s I_3), k = 1..4. The
+// tolerance is 5 standard errors of each sample mean (its sample standard deviation / 1e3).
+// With s = 0 it is add() exactly.
+TEST(SonineEstimator, PendingNoiseEntersAsItsExactAverage) {
+  const double w[3] = {0.7, -0.3, 1.1}, s = 0.25;
+  const double w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+  VelocityMoments expected;
+  expected.add_with_noise(w2, s);
+  const double exact[4] = {expected.v2, expected.v4, expected.v6, expected.v8};
+  std::mt19937_64 gen(7);
+  std::normal_distribution<double> z(0.0, std::sqrt(s));
+  constexpr int kDraws = 1000000;
+  double sum[4] = {}, sum_sq[4] = {};
+  for (int d = 0; d < kDraws; ++d) {
+    double r2 = 0;
+    for (const double c : w) {
+      const double v = c + z(gen);
+      r2 += v * v;
+    }
+    double power = 1;
+    for (int k = 0; k < 4; ++k) {
+      power *= r2;
+      sum[k] += power, sum_sq[k] += power * power;
+    }
+  }
+  for (int k = 0; k < 4; ++k) {
+    const double mean = sum[k] / kDraws;
+    const double error = std::sqrt((sum_sq[k] / kDraws - mean * mean) / kDraws);
+    EXPECT_NEAR(exact[k], mean, 5 * error) << "<|v|^" << 2 * (k + 1) << ">";
+  }
+  // Every coefficient, against the non-central chi-square's moments in closed form:
+  // E|w + Z|^{2k} = sum_j C(k, j) |w|^{2(k-j)} (2s)^j Gamma(3/2 + k) / Gamma(3/2 + k - j).
+  for (const double w2_case : {0.0, 0.3, 1.79, 12.0})
+    for (const double s_case : {0.01, 0.25, 1.0, 4.0}) {
+      VelocityMoments m;
+      m.add_with_noise(w2_case, s_case);
+      const double got[4] = {m.v2, m.v4, m.v6, m.v8};
+      for (int k = 1; k <= 4; ++k) {
+        double want = 0, binomial = 1;
+        for (int j = 0; j <= k; ++j) {
+          want += binomial * std::pow(w2_case, k - j) * std::pow(2 * s_case, j) *
+                  std::tgamma(1.5 + k) / std::tgamma(1.5 + k - j);
+          binomial = binomial * (k - j) / (j + 1);
+        }
+        EXPECT_NEAR(got[k - 1], want, 1e-12 * want)
+            << "k " << k << " w2 " << w2_case << " s " << s_case;
+      }
+    }
+  VelocityMoments plain, quiet;
+  plain.add(w2), quiet.add_with_noise(w2, 0.0);
+  EXPECT_EQ(plain.v4, quiet.v4);
+  EXPECT_EQ(plain.v8, quiet.v8);
 }
