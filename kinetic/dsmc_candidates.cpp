@@ -67,11 +67,14 @@ auto ihs_collider(double e, BatchedRng& rng) {
 namespace {
 
 // Eight records, one per lane: the three velocity components and the noise step's bits.
+// load_records and store_records are forced inline: GCC kept them out of line, and four
+// registers returned through memory cost 11% of a run.
 struct Records {
   __m512d x, y, z, step;
 };
 
-Records load_records(const std::vector<Molecule>& gas, const std::uint32_t* index) {
+[[gnu::always_inline]] inline Records load_records(const std::vector<Molecule>& gas,
+                                                   const std::uint32_t* index) {
   auto pair = [&](int l) {
     return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(gas[index[l]].v.data())),
                               _mm256_load_pd(gas[index[l + 1]].v.data()), 1);
@@ -87,7 +90,8 @@ Records load_records(const std::vector<Molecule>& gas, const std::uint32_t* inde
       _mm512_permutex2var_pd(xz_low, odd, xz_high), _mm512_permutex2var_pd(ys_low, odd, ys_high)};
 }
 
-void store_records(std::vector<Molecule>& gas, const std::uint32_t* index, const Records& r) {
+[[gnu::always_inline]] inline void store_records(std::vector<Molecule>& gas,
+                                                 const std::uint32_t* index, const Records& r) {
   // (x, y) and (z, step) pairs of lanes 0 2 4 6 and 1 3 5 7, then whole records in 256 bits.
   const __m512d xy_even = _mm512_unpacklo_pd(r.x, r.y), xy_odd = _mm512_unpackhi_pd(r.x, r.y);
   const __m512d zs_even = _mm512_unpacklo_pd(r.z, r.step), zs_odd = _mm512_unpackhi_pd(r.z, r.step);
