@@ -80,7 +80,6 @@ VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec
 VelocityMoments take_sample(Gas& gas, std::int64_t step, bool lazy_noise, BatchedRng& noise_rng,
                             Vec& mean, VdfHistogram* vdf) {
   const std::size_t N = gas.m.size();
-  Vec sum = {0, 0, 0}, sum2 = {0, 0, 0};  // per component: independent chains of additions
   if (lazy_noise && vdf) {
     constexpr std::size_t kBatch = 256;
     std::array<double, 3 * kBatch> z;
@@ -91,8 +90,14 @@ VelocityMoments take_sample(Gas& gas, std::int64_t step, bool lazy_noise, Batche
         gas.widths.catch_up(gas.m[i], step, &z[3 * (i - begin)], 1);
     }
   }
-  for (const Molecule& u : gas.m)
-    for (int a = 0; a < 3; ++a) sum[a] += u.v[a], sum2[a] += u.v[a] * u.v[a];
+  double sx = 0, sy = 0, sz = 0, sxx = 0, syy = 0, szz = 0;
+#pragma omp simd reduction(+ : sx, sy, sz, sxx, syy, szz)
+  for (std::size_t i = 0; i < N; ++i) {
+    const Molecule& u = gas.m[i];
+    sx += u.v[0], sy += u.v[1], sz += u.v[2];
+    sxx += u.v[0] * u.v[0], syy += u.v[1] * u.v[1], szz += u.v[2] * u.v[2];
+  }
+  const Vec sum = {sx, sy, sz}, sum2 = {sxx, syy, szz};
   for (int a = 0; a < 3; ++a) mean[a] = sum[a] / static_cast<double>(N);
   const double T = ((sum2[0] + sum2[1] + sum2[2]) / static_cast<double>(N) - norm2(mean)) / 3.0;
   const double to_bin = VdfHistogram::kBins / (2 * VdfHistogram::kCMax * std::sqrt(2.0 * T));
@@ -341,10 +346,11 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
       energy = reference_energy;
     }
     if (step % sample_steps == 0) {
-      // The VDF from the first sample after burn-in and every fourth after it: under lazy noise
-      // such a sample draws the pending noise of every molecule (take_sample), and samples a
-      // mean free time apart are correlated, so the others would add little to it.
-      constexpr std::size_t kVdfEvery = 4;
+      // The VDF from the first sample after burn-in and every sixteenth after it: under lazy
+      // noise such a sample draws the pending noise of every molecule (take_sample), which made
+      // one in four cost 8% of a run, and samples a mean free time apart are correlated, so the
+      // others would add little to it.
+      constexpr std::size_t kVdfEvery = 16;
       const bool with_vdf = step > burn_steps && a2s.size() % kVdfEvery == 0;
       const VelocityMoments m =
           take_sample(gas, step, lazy_noise, noise_rng, mean, with_vdf ? &vdf : nullptr);

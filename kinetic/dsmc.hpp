@@ -53,7 +53,7 @@ struct DsmcResult {
   double wall_seconds = 0;
   std::vector<std::array<double, 5>> series;  // t, T, a2, a3, a4 at every sample
   double max_momentum = 0;                    // largest |sum v| / N seen at a sample
-  // c_x = v_x / sqrt(2T), pooled over every fourth sample after burn-in
+  // c_x = v_x / sqrt(2T), pooled over every sixteenth sample after burn-in
   std::vector<double> vdf_centres, vdf_density;
 };
 
