@@ -66,8 +66,8 @@ VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec
   return m;
 }
 
-// A sample in two passes over the gas: the velocities summed, then the mean removed (the noise's
-// mean kick, exactly) and the moments relative to it taken.
+// A sample: the velocities summed, then the mean removed (the noise's mean kick, exactly) and the
+// moments relative to it taken.
 //
 // The white noise pending on a molecule since it was last brought up to date is a Gaussian of
 // known variance s per component. Where no VDF is asked for, it stays pending and the molecule
@@ -99,34 +99,30 @@ VelocityMoments take_sample(Gas& gas, std::int64_t step, bool lazy_noise, Batche
   }
   const Vec sum = {sx, sy, sz}, sum2 = {sxx, syy, szz};
   for (int a = 0; a < 3; ++a) mean[a] = sum[a] / static_cast<double>(N);
-  const double T = ((sum2[0] + sum2[1] + sum2[2]) / static_cast<double>(N) - norm2(mean)) / 3.0;
-  const double to_bin = VdfHistogram::kBins / (2 * VdfHistogram::kCMax * std::sqrt(2.0 * T));
-  const double per_step = lazy_noise ? gas.widths.per_step : 0.0;
   if (!vdf)
     return moments_with_pending_noise(gas.m, mean, lazy_noise ? gas.widths.per_step : 0.0, step);
-  // Two sets of sums, for even and odd molecules, halve the chains of dependent additions; one
-  // integer histogram per component keeps a run of hits on one bin from waiting on itself.
+  // Nothing is pending here. Two sets of sums, for even and odd molecules, halve the chains of
+  // dependent additions; one integer histogram per component keeps a run of hits on one bin from
+  // waiting on itself.
+  const double T = ((sum2[0] + sum2[1] + sum2[2]) / static_cast<double>(N) - norm2(mean)) / 3.0;
+  const double to_bin = VdfHistogram::kBins / (2 * VdfHistogram::kCMax * std::sqrt(2.0 * T));
   VelocityMoments even, odd;
   std::array<std::array<std::int64_t, VdfHistogram::kBins>, 3> hits{};
   auto measure = [&](Molecule& u, VelocityMoments& m) {
     for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
-    m.add_with_noise(u.v[0] * u.v[0] + u.v[1] * u.v[1] + u.v[2] * u.v[2],
-                     per_step * static_cast<double>(step - u.noise_step));
-    if (vdf)
-      for (int a = 0; a < 3; ++a) {
-        const double k = u.v[a] * to_bin + VdfHistogram::kBins / 2.0;
-        if (k >= 0 && k < VdfHistogram::kBins) ++hits[a][static_cast<std::size_t>(k)];
-      }
+    m.add(u.v[0] * u.v[0] + u.v[1] * u.v[1] + u.v[2] * u.v[2]);
+    for (int a = 0; a < 3; ++a) {
+      const double k = u.v[a] * to_bin + VdfHistogram::kBins / 2.0;
+      if (k >= 0 && k < VdfHistogram::kBins) ++hits[a][static_cast<std::size_t>(k)];
+    }
   };
   std::size_t i = 0;
   for (; i + 1 < N; i += 2) measure(gas.m[i], even), measure(gas.m[i + 1], odd);
   if (i < N) measure(gas.m[i], even);
-  if (vdf) {
-    for (const auto& component : hits)
-      for (std::size_t k = 0; k < component.size(); ++k)
-        vdf->counts[k] += static_cast<double>(component[k]);
-    vdf->counted += 3.0 * static_cast<double>(N);
-  }
+  for (const auto& component : hits)
+    for (std::size_t k = 0; k < component.size(); ++k)
+      vdf->counts[k] += static_cast<double>(component[k]);
+  vdf->counted += 3.0 * static_cast<double>(N);
   even.merge(odd);
   return even;
 }
