@@ -39,8 +39,8 @@ struct VdfHistogram {
 };
 
 // The moments of the gas relative to `mean`, which is subtracted from every velocity, each
-// molecule averaged over its pending noise (VelocityMoments::add_with_noise). In eight-lane
-// sums: the polynomials are most of a sample's arithmetic.
+// molecule averaged over its pending noise (noisy_moments). In eight-lane sums: the polynomials
+// are most of a sample's arithmetic.
 VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec& mean,
                                            double per_step, std::int64_t step) {
   double v2 = 0, v4 = 0, v6 = 0, v8 = 0;
@@ -52,12 +52,8 @@ VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec
     const Molecule& u = gas[i];
     const double wx = u.v[0] - mean[0], wy = u.v[1] - mean[1], wz = u.v[2] - mean[2];
     const double w2 = wx * wx + wy * wy + wz * wz;
-    const double s = per_step * static_cast<double>(step - u.noise_step);
-    const double w4 = w2 * w2, s2 = s * s;
-    v2 += w2 + 3 * s;
-    v4 += w4 + 10 * w2 * s + 15 * s2;
-    v6 += w4 * w2 + 21 * w4 * s + 105 * w2 * s2 + 105 * s2 * s;
-    v8 += w4 * w4 + 36 * w4 * w2 * s + 378 * w4 * s2 + 1260 * w2 * s2 * s + 945 * s2 * s2;
+    const NoisyMoments m = noisy_moments(w2, per_step * static_cast<double>(step - u.noise_step));
+    v2 += m.m2, v4 += m.m4, v6 += m.m6, v8 += m.m8;
   }
   for (Molecule& u : gas)
     for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
@@ -71,7 +67,7 @@ VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec
 //
 // The white noise pending on a molecule since it was last brought up to date is a Gaussian of
 // known variance s per component. Where no VDF is asked for, it stays pending and the molecule
-// enters the moments averaged over it (VelocityMoments::add_with_noise): a Rao-Blackwellised
+// enters the moments averaged over it (noisy_moments): a Rao-Blackwellised
 // sample, unbiased and of smaller variance than one draw, with no normals to draw (three per
 // molecule made the sample a fifth of a run's time). It leaves out only the pending noise's share
 // of the mean, a relative O(s / (N T)) ~ 1e-7 in the moments. A VDF needs the velocities

@@ -21,23 +21,24 @@ struct VelocityMoments {
     const double s2 = speed_squared, s4 = s2 * s2;
     n += 1, v2 += s2, v4 += s4, v6 += s4 * s2, v8 += s4 * s4;
   }
-  // The moments of |w + Z|^2 averaged over Z ~ N(0, s I_3), for w2 = |w|^2: a non-central
-  // chi-square's raw moments, E|w + Z|^{2k} = sum_j C(k, j) w2^(k-j) (2s)^j Gamma(3/2 + k) /
-  // Gamma(3/2 + k - j), written out. A velocity with pending Gaussian noise enters a sample this
-  // way without the noise being drawn.
-  void add_with_noise(double w2, double s) {
-    const double w4 = w2 * w2, s2 = s * s;
-    n += 1;
-    v2 += w2 + 3 * s;
-    v4 += w4 + 10 * w2 * s + 15 * s2;
-    v6 += w4 * w2 + 21 * w4 * s + 105 * w2 * s2 + 105 * s2 * s;
-    v8 += w4 * w4 + 36 * w4 * w2 * s + 378 * w4 * s2 + 1260 * w2 * s2 * s + 945 * s2 * s2;
-  }
   void merge(const VelocityMoments& o) { n += o.n, v2 += o.v2, v4 += o.v4, v6 += o.v6, v8 += o.v8; }
   double temperature() const { return v2 / (3.0 * n); }
   // Requires n >= 2 and a non-zero temperature; throws std::invalid_argument otherwise.
   SonineCoefficients sonine() const;
 };
+
+// E|w + Z|^{2k}, k = 1..4, for Z ~ N(0, s I_3) and w2 = |w|^2: a non-central chi-square's raw
+// moments, sum_j C(k, j) w2^(k-j) (2s)^j Gamma(3/2 + k) / Gamma(3/2 + k - j), written out. A
+// velocity with pending Gaussian noise enters a sample this way, without the noise being drawn.
+struct NoisyMoments {
+  double m2, m4, m6, m8;
+};
+inline NoisyMoments noisy_moments(double w2, double s) {
+  const double w4 = w2 * w2, s2 = s * s;
+  return {w2 + 3 * s, w4 + 10 * w2 * s + 15 * s2,
+          w4 * w2 + 21 * w4 * s + 105 * w2 * s2 + 105 * s2 * s,
+          w4 * w4 + 36 * w4 * w2 * s + 378 * w4 * s2 + 1260 * w2 * s2 * s + 945 * s2 * s2};
+}
 
 // Standard error of a2 from one uncorrelated snapshot of N Maxwellian velocities (THEORY.md,
 // derived): 0.730 / sqrt(N); for a3: 0.676 / sqrt(N).

@@ -44,15 +44,14 @@ TEST(SonineEstimator, MatchesTheMomentFormulasForTenVelocities) {
   EXPECT_NEAR(s.a3, 1 + 3 * s.a2 - c6 / (105.0 / 8), 1e-13);
 }
 
-// add_with_noise(|w|^2, s) against 1e6 draws of |w + Z|^{2k}, Z ~ N(0, s I_3), k = 1..4. The
+// noisy_moments(|w|^2, s) against 1e6 draws of |w + Z|^{2k}, Z ~ N(0, s I_3), k = 1..4. The
 // tolerance is 5 standard errors of each sample mean (its sample standard deviation / 1e3).
 // With s = 0 it is add() exactly.
 TEST(SonineEstimator, PendingNoiseEntersAsItsExactAverage) {
   const double w[3] = {0.7, -0.3, 1.1}, s = 0.25;
   const double w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-  VelocityMoments expected;
-  expected.add_with_noise(w2, s);
-  const double exact[4] = {expected.v2, expected.v4, expected.v6, expected.v8};
+  const NoisyMoments expected = noisy_moments(w2, s);
+  const double exact[4] = {expected.m2, expected.m4, expected.m6, expected.m8};
   std::mt19937_64 gen(7);
   std::normal_distribution<double> z(0.0, std::sqrt(s));
   constexpr int kDraws = 1000000;
@@ -78,9 +77,8 @@ TEST(SonineEstimator, PendingNoiseEntersAsItsExactAverage) {
   // E|w + Z|^{2k} = sum_j C(k, j) |w|^{2(k-j)} (2s)^j Gamma(3/2 + k) / Gamma(3/2 + k - j).
   for (const double w2_case : {0.0, 0.3, 1.79, 12.0})
     for (const double s_case : {0.01, 0.25, 1.0, 4.0}) {
-      VelocityMoments m;
-      m.add_with_noise(w2_case, s_case);
-      const double got[4] = {m.v2, m.v4, m.v6, m.v8};
+      const NoisyMoments m = noisy_moments(w2_case, s_case);
+      const double got[4] = {m.m2, m.m4, m.m6, m.m8};
       for (int k = 1; k <= 4; ++k) {
         double want = 0, binomial = 1;
         for (int j = 0; j <= k; ++j) {
@@ -92,8 +90,9 @@ TEST(SonineEstimator, PendingNoiseEntersAsItsExactAverage) {
             << "k " << k << " w2 " << w2_case << " s " << s_case;
       }
     }
-  VelocityMoments plain, quiet;
-  plain.add(w2), quiet.add_with_noise(w2, 0.0);
-  EXPECT_EQ(plain.v4, quiet.v4);
-  EXPECT_EQ(plain.v8, quiet.v8);
+  VelocityMoments plain;
+  plain.add(w2);
+  const NoisyMoments quiet = noisy_moments(w2, 0.0);
+  EXPECT_EQ(plain.v4, quiet.m4);
+  EXPECT_EQ(plain.v8, quiet.m8);
 }
