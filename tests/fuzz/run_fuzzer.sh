@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Builds the scene-parser fuzzer with clang (libFuzzer + ASan + UBSan) and runs it, seeded with
-# the scenes in data/. With SECONDS (default 20, as in CI) the run is reproducible: a fixed seed
-# and a fixed number of inputs (20000 per second asked for) unless the time runs out first. A
-# longer, random hunt: tests/fuzz/run_fuzzer.sh 3600 DIR random. Exits non-zero on any crash,
+# the scenes in data/ and the inputs in tests/fuzz/regressions. With SECONDS (default 20, as in
+# CI) the run is reproducible: a fixed seed and a fixed number of inputs (20000 per second asked
+# for) unless the time runs out first. A longer, random hunt: tests/fuzz/run_fuzzer.sh 3600 DIR random. Exits non-zero on any crash,
 # hang or sanitizer report.
 set -euo pipefail
 seconds=${1:-20}
@@ -10,6 +10,8 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 out=${2:-$root/build/fuzz}
 mkdir -p "$out/corpus"
 cp "$root"/data/scenes/*.toml "$out/corpus/"
+# The inputs that once crashed toml++ 3.3 (non-ASCII text, a [?x] header), replayed every run.
+cp "$root"/tests/fuzz/regressions/* "$out/corpus/"
 # -DNDEBUG, as the shipped build: toml++ 3.3 has debug-only internal assertions that malformed
 # input can reach (parse_key, parse_value; README, "Known issues"); under g++ with NDEBUG they
 # compile to nothing. What the fuzzer hunts is what ships: memory errors (ASan), undefined
