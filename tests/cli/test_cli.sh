@@ -32,7 +32,7 @@ xi = 0.3
 [init]
 relax_time = 0.5
 [run]
-time = 4.0
+time = 8.0
 checkpoint_every = 0.25
 [observe]
 thermo_every = 0.05
@@ -62,11 +62,13 @@ check "the file in the way is untouched" test "$(cat plain_file)" = data
 expect_exit 0 "the reference run completes" -- "$granular" run scene.toml -o straight --threads 2
 expect_exit 0 "a complete run is recognised, not redone" -- "$granular" run scene.toml -o straight
 
-# SIGKILL at a random moment after the first checkpoint, then resume.
+# SIGKILL at a random moment after the first checkpoint, then resume. The delay stays under
+# 0.05 s and the run lasts 8 time units: with 4 units and up to 0.4 s the run could finish first
+# on a quiet machine (1200 particles step at ~5e7 atom-steps/s), and the test failed.
 "$granular" run scene.toml -o killed --threads 2 >/dev/null 2>&1 &
 pid=$!
 for _ in $(seq 1 400); do [ -f killed/checkpoint.bin ] && break; sleep 0.01; done
-sleep "0.$((RANDOM % 5))"
+sleep "0.0$((RANDOM % 5))"
 kill -KILL "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
 check "the killed run left a checkpoint" test -f killed/checkpoint.bin
