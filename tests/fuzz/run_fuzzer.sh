@@ -2,8 +2,8 @@
 # Builds the scene-parser fuzzer with clang (libFuzzer + ASan + UBSan) and runs it, seeded with
 # the scenes in data/ and the inputs in tests/fuzz/regressions. With SECONDS (default 20, as in
 # CI) the run is reproducible: a fixed seed and a fixed number of inputs (20000 per second asked
-# for) unless the time runs out first. A longer, random hunt: tests/fuzz/run_fuzzer.sh 3600 DIR random. Exits non-zero on any crash,
-# hang or sanitizer report.
+# for) unless the time runs out first. A longer, random hunt: tests/fuzz/run_fuzzer.sh 3600 DIR
+# random. Exits non-zero on any crash, hang or sanitizer report.
 set -euo pipefail
 seconds=${1:-20}
 root=$(cd "$(dirname "$0")/../.." && pwd)
