@@ -22,6 +22,8 @@ granular_test(test_cooling_ode unit unit/test_cooling_ode.cpp)
 granular_test(test_sonine_estimator unit unit/test_sonine_estimator.cpp)
 granular_test(test_batched_rng unit unit/test_batched_rng.cpp)
 granular_test(test_dsmc_candidates unit unit/test_dsmc_candidates.cpp)
+granular_test(test_crossover unit unit/test_crossover.cpp)
+target_link_libraries(test_crossover PRIVATE granular_validate)
 
 # The sanitizer preset builds the unit tier only (GRANULAR_UNIT_TESTS_ONLY), to keep CI short.
 if(GRANULAR_UNIT_TESTS_ONLY)

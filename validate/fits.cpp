@@ -110,7 +110,8 @@ WindowMean window_mean(const std::vector<double>& t, const std::vector<double>& 
   return out;
 }
 
-double crossover_time(const std::vector<double>& t, const std::vector<double>& T, double level) {
+LogSlopeCurve log_slope_curve(const std::vector<double>& t, const std::vector<double>& T) {
+  LogSlopeCurve out;
   std::vector<double> lt, lT;
   double t_min = 0;
   for (double x : t)
@@ -118,7 +119,7 @@ double crossover_time(const std::vector<double>& t, const std::vector<double>& T
       t_min = x;
       break;
     }
-  if (t_min <= 0) return -1;
+  if (t_min <= 0) return out;
   const double per_decade = 60;
   // Log-spaced bins; average the rows in each.
   for (double lo = std::log10(t_min); lo < std::log10(t.back()); lo += 1.0 / per_decade) {
@@ -131,7 +132,7 @@ double crossover_time(const std::vector<double>& t, const std::vector<double>& T
     if (count > 0) lt.push_back(sum_t / count), lT.push_back(sum_T / count);
   }
   const int half = 4;  // 9-point moving average
-  if (lt.size() < 2 * half + 3) return -1;
+  if (lt.size() < 2 * half + 3) return out;
   std::vector<double> smooth(lT.size());
   for (std::size_t i = 0; i < lT.size(); ++i) {
     double s = 0;
@@ -142,13 +143,40 @@ double crossover_time(const std::vector<double>& t, const std::vector<double>& T
     }
     smooth[i] = s / c;
   }
-  double peak = 0;
   for (std::size_t i = 1; i + 1 < smooth.size(); ++i) {
-    const double beta = std::abs(-(smooth[i + 1] - smooth[i - 1]) / (lt[i + 1] - lt[i - 1]));
+    out.t.push_back(std::exp(lt[i]));
+    out.beta.push_back(-(smooth[i + 1] - smooth[i - 1]) / (lt[i + 1] - lt[i - 1]));
+  }
+  return out;
+}
+
+double crossover_time(const std::vector<double>& t, const std::vector<double>& T, double level) {
+  const LogSlopeCurve c = log_slope_curve(t, T);
+  double peak = 0;
+  for (std::size_t i = 0; i < c.t.size(); ++i) {
+    const double beta = std::abs(c.beta[i]);
     peak = std::max(peak, beta);
-    if (peak > level && beta < level) return std::exp(lt[i]);
+    if (peak > level && beta < level) return c.t[i];
   }
   return -1;
+}
+
+double log_slope_noise(const std::vector<LogSlopeCurve>& seeds, double from, double to) {
+  if (seeds.size() < 2) return NAN;
+  std::size_t bins = seeds.front().t.size();
+  for (const LogSlopeCurve& c : seeds) bins = std::min(bins, c.t.size());
+  const double n = static_cast<double>(seeds.size());
+  double sum = 0;
+  int used = 0;
+  for (std::size_t i = 0; i < bins; ++i) {
+    const double ti = seeds.front().t[i];
+    if (ti < from || ti > to) continue;
+    double mean = 0, var = 0;
+    for (const LogSlopeCurve& c : seeds) mean += c.beta[i] / n;
+    for (const LogSlopeCurve& c : seeds) var += (c.beta[i] - mean) * (c.beta[i] - mean);
+    sum += var / (n - 1) / n, ++used;
+  }
+  return used == 0 ? NAN : std::sqrt(sum / used);
 }
 
 std::vector<double> average_curves(const std::vector<const std::vector<double>*>& curves) {

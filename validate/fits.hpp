@@ -38,8 +38,20 @@ WindowMean window_mean(const std::vector<double>& t, const std::vector<double>& 
 // averaging the rows in each bin, ln T is smoothed by a centred 9-point moving average, and beta
 // is the centred difference of the smoothed ln T against ln t. Returns a negative value if beta
 // never falls to `level` after exceeding it.
+inline constexpr double kCrossoverLevel = 0.01;
 double crossover_time(const std::vector<double>& t, const std::vector<double>& T,
-                      double level = 0.01);
+                      double level = kCrossoverLevel);
+
+// The smoothed log-slope that crossover_time reads: beta_i = -d ln T / d ln t at times t_i
+// (signed), on the same log-spaced bins for every curve sampled at the same rows.
+struct LogSlopeCurve {
+  std::vector<double> t, beta;
+};
+LogSlopeCurve log_slope_curve(const std::vector<double>& t, const std::vector<double>& T);
+
+// The standard error of the seed-averaged beta, from its scatter over the seeds' curves, as the
+// root mean square over the bins with t in [from, to]. NaN with fewer than two curves.
+double log_slope_noise(const std::vector<LogSlopeCurve>& seeds, double from, double to);
 
 // Average of several curves y_k(t) sampled at the same t (seeds of one ensemble).
 std::vector<double> average_curves(const std::vector<const std::vector<double>*>& curves);

@@ -148,6 +148,12 @@ SteadyState steady_state(const Ensemble& e) {
   for (double x : ts)
     if (x > 0) valid.push_back(x);
   if (valid.size() >= 2) s.t_s_error = kinetic::mean_and_error(valid).error;
+  if (s.t_s > 0) {
+    std::vector<LogSlopeCurve> slopes;
+    for (const RunData* r : e.runs)
+      slopes.push_back(log_slope_curve(col(r->thermo, "t"), col(r->thermo, "T")));
+    s.t_s_noise = log_slope_noise(slopes, 0.5 * s.t_s, 2.0 * s.t_s);
+  }
   return s;
 }
 
@@ -331,6 +337,16 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
           l.verdict = Verdict::kInconclusive;
           l.note += fmt::format("; |ln(T_s/T0)| = {:.2f} < {:.2f}: the crossover is not resolved",
                                 std::abs(drop), kMeasurableCrossoverDrop);
+        }
+        // Noise in beta near the crossing larger than the level itself makes the first dip below
+        // the level come early, by however far the noise reaches: at xi = 0.8 and N = 2000 (beta
+        // noise 0.03 to 0.04) MD crossed at 0.65 of the ODE's t_s, and the same runs at N = 16000
+        // (noise 0.009) crossed at 1.02 and 1.06 of it (README, "Validation"). Seed scatter does
+        // not show this bias: every seed crosses early alike.
+        if (h->s.t_s_noise > kCrossoverLevel) {
+          l.verdict = Verdict::kInconclusive;
+          l.note += fmt::format("; beta noise {:.2g} > the level {:.2g}: the crossing is noise-set",
+                                h->s.t_s_noise, kCrossoverLevel);
         }
         out.push_back(l);
       }

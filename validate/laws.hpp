@@ -4,6 +4,7 @@
 // allowance where the law is only approximate for this model.
 #pragma once
 
+#include <cmath>
 #include <map>
 #include <string>
 #include <vector>
@@ -33,6 +34,9 @@ struct LawOptions {
 struct SteadyState {
   double T = 0, T_error = 0, D = 0, D_error = 0, t_s = -1;
   double t_s_error = 0;  // standard error of t_s over seeds (0 with one seed)
+  // Standard error of the seed-averaged beta over [t_s / 2, 2 t_s] (NaN with one seed): where it
+  // exceeds the crossover level, the first dip below the level is set by the noise.
+  double t_s_noise = NAN;
   double a2 = 0, a2_error = 0, a3 = 0, a3_error = 0, a4 = 0, a4_error = 0;
   bool has_sonine = false, has_msd = false;
 };
