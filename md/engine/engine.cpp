@@ -1,11 +1,9 @@
 #include "engine.hpp"
 
 #include <algorithm>
-#include <chrono>
 
 #include <fmt/format.h>
 
-#include "kernel_chooser.hpp"
 #include "reduction.hpp"
 
 namespace granular::md {
@@ -16,21 +14,13 @@ class PairForceWith final : public PairForce {
  public:
   PairForceWith(ShellPotential shell, Law law) : shell_(shell), law_(law) {}
   CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box) const override {
-    const PairKernel kernel = chooser_.next();
-    const auto start = std::chrono::steady_clock::now();
-    const CoreOverlap overlap = compute_pair_forces(p, list, box, shell_, law_, kernel);
-    chooser_.record(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    return overlap;
+    return compute_pair_forces(p, list, box, shell_, law_);
   }
   const char* name() const override { return Law::kName; }
 
  private:
   ShellPotential shell_;
   Law law_;
-  // Timing state only (both kernels give the same forces), hence mutable.
-  mutable KernelChooser<PairKernel> chooser_{PairKernel::kScalar, PairKernel::kVector,
-                                             kVectorPairKernel};
 };
 
 }  // namespace
@@ -207,7 +197,7 @@ double potential_energy_per_particle(const Particles& p, const NeighborList& lis
       const double dy = box.minimum_image(p.y[i] - p.y[j]);
       const double dz = box.minimum_image(p.z[i] - p.z[j]);
       const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 < R2sq) a[0] += 0.5 * shell.energy(std::sqrt(r2));  // each pair seen twice
+      if (r2 < R2sq) a[0] += shell.energy(std::sqrt(r2));  // each pair once (a half list)
     }
   });
   return s[0] / static_cast<double>(p.size());

@@ -105,6 +105,20 @@ std::size_t NeighborList::sampled_need(const RangeScanInputs& in, std::size_t lo
   return sampled == 0 ? 0 : (hi - lo) * found / sampled;
 }
 
+void NeighborList::divide_into_slabs(std::size_t n, bool cell_order) {
+  const std::size_t layers = static_cast<std::size_t>(grid_.per_side);
+  if (!cell_order || layers < 3) {
+    slab_first_ = {0, n};
+    return;
+  }
+  // As many slabs as layers, less the remainder modulo three; each at least one layer thick, so
+  // a row's partners (its layer and the next) lie in its slab or the next one.
+  const std::size_t slabs = 3 * (layers / 3), layer_cells = layers * layers;
+  slab_first_.resize(slabs + 1);
+  for (std::size_t s = 0; s <= slabs; ++s)
+    slab_first_[s] = grid_.start[s * layers / slabs * layer_cells];
+}
+
 void NeighborList::reserve_discarding(std::size_t entries) {
   // Freed before the new allocation, so that the two never coexist; a list that has shrunk to
   // less than half (a lattice start has melted) gives the memory back.
@@ -203,6 +217,7 @@ void NeighborList::fill(const Particles& p, const Box& box) {
   }
   size_ = block_end[threads];
   last_block_ = used;
+  divide_into_slabs(n, identity);
   x0_ = p.x;
   y0_ = p.y;
   z0_ = p.z;

@@ -1,7 +1,13 @@
-// A full Verlet list (each pair stored for both partners) built from a cell list, with a skin,
-// stored as compressed rows (4 bytes per stored neighbour).
-// Full rather than half: every particle's force is then summed by one thread in a fixed order,
-// so results are bitwise independent of the thread count, and no force buffers need reducing.
+// A half Verlet list (each pair stored once, in the row of its lower index) built from a cell
+// list, with a skin, stored as compressed rows (4 bytes per stored neighbour). The force loop
+// applies each pair to both partners (Newton's third law), so it does half the pair work and
+// the list takes half the memory of a full list.
+// Results stay bitwise independent of the thread count: the particles are stored in cell order,
+// and the rows are cut into slabs of whole cell layers along z (slabs(), a count divisible by
+// three, fixed by the box alone). A slab's rows write only to their own slab and the next (slab
+// 0 also to the last), so the force loop runs the slabs in three phases (slab s in phase s mod 3)
+// whose slabs never write to the same particle; every force is then summed in the same order
+// whichever thread runs which slab.
 // The list is rebuilt when some particle has moved more than half the skin since the last build;
 // each rebuild first re-sorts the particles by cell so that neighbours sit close in memory.
 #pragma once
@@ -45,6 +51,10 @@ class NeighborList {
   const std::int32_t* entries() const { return list_.get(); }
   const std::uint32_t* offsets() const { return offset_.data(); }
   std::size_t size() const { return size_; }
+  // Row boundaries of the slabs: slab s is rows [slabs()[s], slabs()[s + 1]). Their count is a
+  // multiple of three, or one (a box of fewer than three cells a side, or a list built from an
+  // order that is not the cell order, which only a hand-made state gives: the loop is then serial).
+  const std::vector<std::size_t>& slabs() const { return slab_first_; }
   std::int64_t builds() const { return builds_; }
   double list_range() const { return list_range_; }
 
@@ -59,6 +69,7 @@ class NeighborList {
   };
   void bin(const Particles& p, const Box& box);
   void fill(const Particles& p, const Box& box);  // compressed rows, one scan per thread
+  void divide_into_slabs(std::size_t n, bool cell_order);
   // Entries that rows [lo, hi) will need, from a sample of every 16th row.
   std::size_t sampled_need(const struct RangeScanInputs& in, std::size_t lo, std::size_t hi) const;
   // Room for `entries` entries; the old contents are not kept (a fill rewrites them).
@@ -76,6 +87,7 @@ class NeighborList {
   std::vector<std::uint32_t> offset_;    // N * neighbours < 2^32 (N up to ~10^8 at phi = 0.74)
   std::vector<std::size_t> last_block_;  // entries of each thread's block at the last fill
   std::vector<double> x0_, y0_, z0_;
+  std::vector<std::size_t> slab_first_;
   CellGrid grid_;
   std::int64_t builds_ = 0;
 };

@@ -1,4 +1,4 @@
-// What the pair loop reads and writes, shared by its scalar and AVX-512 forms.
+// What the pair loop reads and writes.
 #pragma once
 
 #include <cstddef>
@@ -6,8 +6,6 @@
 #include "particles.hpp"
 
 namespace granular::md {
-
-inline constexpr std::size_t kPairRowGroup = 8;  // rows per group (one AVX-512 vector of rows)
 
 // The arrays the pair loop reads and writes, as restrict pointers: through the vectors' members
 // every store would force the compiler to reload the other arrays' data pointers.

@@ -1,6 +1,13 @@
 #include "range_scan.hpp"
 
-#include "avx512_geometry.hpp"
+#include <algorithm>
+
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define GRANULAR_AVX512_SCAN 1
+#else
+#define GRANULAR_AVX512_SCAN 0
+#endif
 
 namespace granular::md {
 namespace {
@@ -14,18 +21,25 @@ namespace {
     const double dx = in.box.minimum_image(in.x[i] - in.x[j]);
     const double dy = in.box.minimum_image(in.y[i] - in.y[j]);
     const double dz = in.box.minimum_image(in.z[i] - in.z[j]);
-    out[m] = static_cast<std::int32_t>(j);
+    out[m] = static_cast<std::int32_t>(j);  // kept if in range and j > i (each pair once)
     m += static_cast<std::uint32_t>(dx * dx + dy * dy + dz * dz < in.range2) &
-         static_cast<std::uint32_t>(j != i);
+         static_cast<std::uint32_t>(j > i);
   }
   return m;
 }
 
-#if GRANULAR_AVX512_GEOMETRY
+#if GRANULAR_AVX512_SCAN
 // GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on _mm512_roundscale_pd and masked
 // loads (GCC PR 105593, fixed in GCC 13); the warning is about the header's dummy operands.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// Box::minimum_image on eight lanes: d - L nearbyint(d / L).
+inline __m512d minimum_image(__m512d d, __m512d L, __m512d inv_L) {
+  const __m512d images =
+      _mm512_roundscale_pd(_mm512_mul_pd(d, inv_L), _MM_FROUND_CUR_DIRECTION | _MM_FROUND_NO_EXC);
+  return _mm512_fnmadd_pd(images, L, d);
+}
+
 std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_t begin,
                           std::uint32_t end, std::int32_t* out) {
   const __m512d L = _mm512_set1_pd(in.box.L), inv_L = _mm512_set1_pd(in.box.inv_L);
@@ -51,12 +65,13 @@ std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_
       yj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.y, 8);
       zj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.z, 8);
     }
-    const __m512d dx = avx512::minimum_image(_mm512_sub_pd(xi, xj), L, inv_L);
-    const __m512d dy = avx512::minimum_image(_mm512_sub_pd(yi, yj), L, inv_L);
-    const __m512d dz = avx512::minimum_image(_mm512_sub_pd(zi, zj), L, inv_L);
-    const __m512d r2 = avx512::norm2(dx, dy, dz);
+    const __m512d dx = minimum_image(_mm512_sub_pd(xi, xj), L, inv_L);
+    const __m512d dy = minimum_image(_mm512_sub_pd(yi, yj), L, inv_L);
+    const __m512d dz = minimum_image(_mm512_sub_pd(zi, zj), L, inv_L);
+    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)));
+    // Each pair once, in the row of its lower index.
     const __mmask8 near =
-        _mm512_mask_cmp_pd_mask(valid, r2, range2, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(j, self);
+        _mm512_mask_cmp_pd_mask(valid, r2, range2, _CMP_LT_OQ) & _mm256_cmpgt_epu32_mask(j, self);
     // Packed in the register, then stored whole (out has room for 8 beyond the candidates): a
     // compress straight to memory is microcoded on AMD's Zen 4 and several times slower.
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(near, j));
@@ -71,7 +86,11 @@ std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_
 
 std::uint32_t scan_range(const RangeScanInputs& in, std::size_t i, std::uint32_t begin,
                          std::uint32_t end, std::int32_t* out) {
-#if GRANULAR_AVX512_GEOMETRY
+  // In cell order the candidates at positions up to i are particles up to i: none is kept, so
+  // they are not scanned (this halves the scan).
+  if (in.order_is_identity) begin = std::max(begin, static_cast<std::uint32_t>(i + 1));
+  if (begin >= end) return 0;
+#if GRANULAR_AVX512_SCAN
   return scan_avx512(in, i, begin, end, out);
 #else
   return scan_portable(in, i, begin, end, out);

@@ -1,5 +1,6 @@
 // The inner loop of a neighbour-list build: of the candidates at positions [begin, end) of the
-// cell order, append those within `range` of particle i (itself excluded), in order.
+// cell order, append the particles j > i within `range` of particle i, in order (a half list:
+// each pair once, in the row of its lower index).
 // After a rebuild the particles are stored in cell order, so the candidates are consecutive
 // particles and AVX-512 tests eight at a time with plain loads and one compress; the
 // portable loop gives the same list but for pairs within rounding of r = R2 + skin, where the

@@ -1,6 +1,6 @@
-// The neighbour list against the obvious O(N^2) definition: row i holds every j != i within
-// R2 + skin (minimum image), once, in ascending cell order; for both candidate scans (particles
-// stored in cell order after a rebuild, and the gathered order of build_in_place).
+// The neighbour list against the obvious O(N^2) definition: row i holds every j > i within
+// R2 + skin (minimum image), once, in ascending cell order (a half list); for both candidate scans
+// (particles stored in cell order after a rebuild, and the gathered order of build_in_place).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -27,7 +27,7 @@ void expect_rows_are_exactly_the_pairs_in_range(const md::Particles& p, const md
       const double dz = box.minimum_image(p.z[i] - p.z[j]);
       const double r2 = dx * dx + dy * dy + dz * dz;
       // A pair within rounding of the range may go either way (range_scan.hpp).
-      if (j != i && std::abs(r2 - range2) > 1e-12 * range2 && r2 < range2)
+      if (j > i && std::abs(r2 - range2) > 1e-12 * range2 && r2 < range2)
         expected.insert(static_cast<std::int32_t>(j));
     }
     const std::int32_t* row = list.neighbors(i);
@@ -35,7 +35,7 @@ void expect_rows_are_exactly_the_pairs_in_range(const md::Particles& p, const md
     EXPECT_EQ(got.size(), static_cast<std::size_t>(list.count(i))) << "duplicate in row " << i;
     for (std::int32_t j : expected) EXPECT_TRUE(got.count(j)) << "row " << i << " lacks " << j;
     for (std::int32_t j : got) {
-      EXPECT_NE(j, static_cast<std::int32_t>(i));
+      EXPECT_GT(j, static_cast<std::int32_t>(i)) << "each pair belongs to its lower index's row";
       const double dx = box.minimum_image(p.x[i] - p.x[j]);
       const double dy = box.minimum_image(p.y[i] - p.y[j]);
       const double dz = box.minimum_image(p.z[i] - p.z[j]);
@@ -79,7 +79,7 @@ TEST(NeighborList, SmallBoxUsesOneCellAndStillFindsEveryPair) {
       const double dx = box.minimum_image(p.x[i] - p.x[j]);
       const double dy = box.minimum_image(p.y[i] - p.y[j]);
       const double dz = box.minimum_image(p.z[i] - p.z[j]);
-      expected += j != i && dx * dx + dy * dy + dz * dz < range2;
+      expected += j > i && dx * dx + dy * dy + dz * dz < range2;
     }
   std::size_t stored = 0;
   for (std::size_t i = 0; i < p.size(); ++i) stored += static_cast<std::size_t>(list.count(i));
@@ -105,4 +105,44 @@ TEST(NeighborList, RowsStayExactWhenTheListOutgrowsItsRoom) {
     expect_rows_are_exactly_the_pairs_in_range(p, box, list);
   }
   omp_set_num_threads(omp_get_num_procs());
+}
+
+// The force loop's phases are race-free only if a slab's rows reach no further than the next
+// slab (slab 0 also the last): checked for every stored pair, at box sizes whose layer counts
+// leave each remainder modulo three, and the slabs must tile the rows.
+TEST(NeighborList, SlabsTileTheRowsAndRowsReachOnlyTheNextSlab) {
+  for (double L : {7.6, 9.0, 10.1, 12.5}) {  // 6, 7, 8 and 10 layers
+    const md::Box box(L);
+    md::Particles p =
+        fixtures::random_gas(static_cast<std::size_t>(0.5 * L * L * L), box, 1.01, 1.0, 21);
+    md::NeighborList list(1.1, 0.15);
+    list.rebuild(p, box);
+    const std::vector<std::size_t>& slab = list.slabs();
+    const std::size_t slabs = slab.size() - 1;
+    ASSERT_EQ(slabs % 3, 0u) << "L = " << L;
+    ASSERT_EQ(slabs, 3 * (static_cast<std::size_t>(L / 1.25) / 3))
+        << "one slab per layer, less the remainder";
+    ASSERT_EQ(slab.front(), 0u);
+    ASSERT_EQ(slab.back(), p.size());
+    std::size_t pairs = 0;
+    for (std::size_t s = 0; s < slabs; ++s) {
+      ASSERT_LT(slab[s], slab[s + 1]) << "an empty slab at L = " << L;
+      for (std::size_t i = slab[s]; i < slab[s + 1]; ++i)
+        for (std::int32_t k = 0; k < list.count(i); ++k, ++pairs) {
+          const auto j = static_cast<std::size_t>(list.neighbors(i)[k]);
+          const bool own_or_next = j < slab[std::min(s + 2, slabs)];
+          const bool wrap_to_last = s == 0 && j >= slab[slabs - 1];
+          EXPECT_TRUE(own_or_next || wrap_to_last) << "row " << i << " of slab " << s << ": " << j;
+        }
+    }
+    EXPECT_GT(pairs, p.size() / 2) << "too few pairs to test anything";
+  }
+}
+
+TEST(NeighborList, ABoxOfFewerThanThreeCellsIsOneSlab) {
+  const md::Box box(3.2);
+  md::Particles p = fixtures::random_gas(12, box, 1.01, 1.0, 13);
+  md::NeighborList list(1.1, 0.15);
+  list.rebuild(p, box);
+  EXPECT_EQ(list.slabs(), (std::vector<std::size_t>{0, p.size()}));
 }

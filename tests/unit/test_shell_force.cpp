@@ -1,7 +1,10 @@
 // The shell potential and the pair kernel against slow, obvious references.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+
+#include <omp.h>
 
 #include "engine.hpp"
 #include "md_fixtures.hpp"
@@ -27,10 +30,12 @@ TEST(ShellPotential, ForceIsMinusTheDerivativeOfTheEnergy) {
 namespace {
 
 // O(N^2) minimum-image reference of the same physics, written independently of the kernel.
+// `friction` receives the friction part alone.
 void reference_forces(const md::Particles& p, const md::Box& box, const md::ShellPotential& shell,
-                      double mu, double dt, std::vector<double>& f) {
+                      double mu, double dt, std::vector<double>& f, std::vector<double>& friction) {
   const std::size_t n = p.size();
   f.assign(3 * n, 0.0);
+  friction.assign(3 * n, 0.0);
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = 0; j < n; ++j) {
       if (i == j) continue;
@@ -42,11 +47,13 @@ void reference_forces(const md::Particles& p, const md::Box& box, const md::Shel
       const double g[3] = {p.vx[i] - p.vx[j], p.vy[i] - p.vy[j], p.vz[i] - p.vz[j]};
       const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
       for (int a = 0; a < 3; ++a) {
-        f[3 * i + a] += F * d[a] / r;
+        double q = 0.0;
         if (mu > 0 && gn > 2 * mu * F * dt)
-          f[3 * i + a] -= mu * F * g[a] / gn;
+          q = -mu * F * g[a] / gn;
         else if (mu > 0)
-          f[3 * i + a] -= g[a] / (2 * dt);  // the documented cap near g = 0
+          q = -g[a] / (2 * dt);  // the documented cap near g = 0
+        f[3 * i + a] += F * d[a] / r + q;
+        friction[3 * i + a] += q;
       }
     }
 }
@@ -55,8 +62,8 @@ void expect_kernel_matches_reference(md::Particles p, const md::Box& box, double
   md::Physics physics;
   if (mu > 0) physics.mu = mu;
   md::Engine engine(p, box, physics);  // computes forces at construction (after sorting)
-  std::vector<double> ref;
-  reference_forces(engine.particles(), box, physics.shell, mu, physics.dt, ref);
+  std::vector<double> ref, ref_friction;
+  reference_forces(engine.particles(), box, physics.shell, mu, physics.dt, ref, ref_friction);
   const md::Particles& q = engine.particles();
   int interacting = 0;
   for (std::size_t i = 0; i < q.size(); ++i) {
@@ -66,6 +73,13 @@ void expect_kernel_matches_reference(md::Particles p, const md::Box& box, double
     EXPECT_NEAR(q.fy[i], ref[3 * i + 1], 1e-11 * scale);
     EXPECT_NEAR(q.fz[i], ref[3 * i + 2], 1e-11 * scale);
     interacting += ref[3 * i] != 0.0;
+    // The friction part, kept in single precision to book the friction work: float rounding
+    // of each term and of the sum, a few 1e-7 of the terms' magnitudes.
+    if (mu > 0) {
+      const float* ff[3] = {q.ffx.data(), q.ffy.data(), q.ffz.data()};
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(ff[c][i], ref_friction[3 * i + c], 1e-5 * scale) << "particle " << i;
+    }
   }
   EXPECT_GT(interacting, static_cast<int>(q.size() / 10)) << "too few pairs to test anything";
 }
@@ -120,4 +134,30 @@ TEST(PairKernel, FrictionObeysNewtonsThirdLaw) {
     scale += std::abs(p.fx[i]);
   }
   for (double t : total) EXPECT_NEAR(t, 0.0, 1e-13 * scale);
+}
+
+// Each force is summed in an order fixed by the list's slabs, whichever thread runs which slab:
+// one, two and three threads give the same bits (three leaves a different slab to each thread in
+// every phase). A box of 12.5 has 10 layers, so 9 slabs.
+TEST(PairKernel, ForcesAreBitwiseTheSameOnOneTwoAndThreeThreads) {
+  const md::Box box(12.5);
+  const md::Particles gas = fixtures::random_gas(900, box, 1.01, 1.0, 8);
+  md::Physics physics;
+  physics.mu = 0.2;
+  std::vector<std::vector<double>> forces;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    md::Engine engine(gas, box, physics);
+    const md::Particles& p = engine.particles();
+    std::vector<double> f(p.fx);
+    f.insert(f.end(), p.fy.begin(), p.fy.end());
+    f.insert(f.end(), p.fz.begin(), p.fz.end());
+    f.insert(f.end(), p.ffx.begin(), p.ffx.end());
+    forces.push_back(f);
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  EXPECT_EQ(forces[0], forces[1]);
+  EXPECT_EQ(forces[0], forces[2]);
+  EXPECT_GT(std::count_if(forces[0].begin(), forces[0].end(), [](double f) { return f != 0; }),
+            300);
 }
