@@ -81,21 +81,14 @@ void Engine::compute_forces() {
   }
 }
 
-// v += h f. With friction, also books its work exactly: a kick changes the kinetic energy by
-// h f.(v_a + v_b)/2, so the friction part f^f does work h f^f.(v_a + v_b)/2 = h f^f.(v_a + h f/2).
-// The energy balance E(t) - E(0) = W_heating - W_friction then closes up to the conservative
-// integration error of velocity Verlet alone.
-//
-// With kDrift, the same pass then drifts by dt, wraps, and tests the displacement since the last
-// list build against `trigger2` (returned: whether a rebuild is due): one pass over the particles
-// instead of three, with the same operations per particle, so the same bits (at low density these
-// streaming passes, not the forces, are most of a step).
-template <bool kFriction, bool kDrift>
-static bool kick_and_maybe_drift(Particles& p, double h, const NeighborList& list, const Box& box,
-                                 double dt) {
+// v += h f for particles [begin, end). With friction, also books its work exactly: a kick changes
+// the kinetic energy by h f.(v_a + v_b)/2, so the friction part f^f does work
+// h f^f.(v_a + v_b)/2 = h f^f.(v_a + h f/2). The energy balance E(t) - E(0) = W_heating -
+// W_friction then closes up to the conservative integration error of velocity Verlet alone.
+template <bool kFriction>
+static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end) {
   // Raw restrict pointers: through the vectors' members the compiler must assume the stores may
   // alias the other arrays' data pointers, and leaves the loop scalar.
-  const std::size_t n = p.size();
   double* __restrict vx = p.vx.data();
   double* __restrict vy = p.vy.data();
   double* __restrict vz = p.vz.data();
@@ -106,6 +99,26 @@ static bool kick_and_maybe_drift(Particles& p, double h, const NeighborList& lis
   const float* __restrict ffx = kFriction ? p.ffx.data() : nullptr;
   const float* __restrict ffy = kFriction ? p.ffy.data() : nullptr;
   const float* __restrict ffz = kFriction ? p.ffz.data() : nullptr;
+#pragma omp simd
+  for (std::size_t i = begin; i < end; ++i) {
+    if constexpr (kFriction) {
+      const double mx = vx[i] + 0.5 * h * fx[i], my = vy[i] + 0.5 * h * fy[i],
+                   mz = vz[i] + 0.5 * h * fz[i];
+      work[i] -= h * (ffx[i] * mx + ffy[i] * my + ffz[i] * mz);
+    }
+    vx[i] += h * fx[i];
+    vy[i] += h * fy[i];
+    vz[i] += h * fz[i];
+  }
+}
+
+// x += dt v for particles [begin, end), wrapped, and whether one of them has moved farther than
+// the list's trigger distance since its last build.
+static bool drift(Particles& p, const NeighborList& list, const Box& box, double dt,
+                  std::size_t begin, std::size_t end) {
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
   double* __restrict x = p.x.data();
   double* __restrict y = p.y.data();
   double* __restrict z = p.z.data();
@@ -117,30 +130,42 @@ static bool kick_and_maybe_drift(Particles& p, double h, const NeighborList& lis
   const double* __restrict z0 = list.reference_z().data();
   const double trigger2 = list.trigger_distance2();
   int moved_far = 0;
-#pragma omp parallel for simd schedule(static) reduction(| : moved_far)
-  for (std::size_t i = 0; i < n; ++i) {
-    if constexpr (kFriction) {
-      const double mx = vx[i] + 0.5 * h * fx[i], my = vy[i] + 0.5 * h * fy[i],
-                   mz = vz[i] + 0.5 * h * fz[i];
-      work[i] -= h * (ffx[i] * mx + ffy[i] * my + ffz[i] * mz);
-    }
-    vx[i] += h * fx[i];
-    vy[i] += h * fy[i];
-    vz[i] += h * fz[i];
-    if constexpr (kDrift) {
-      x[i] += dt * vx[i];
-      y[i] += dt * vy[i];
-      z[i] += dt * vz[i];
-      ix[i] += box.wrap_step(x[i]);
-      iy[i] += box.wrap_step(y[i]);
-      iz[i] += box.wrap_step(z[i]);
-      const double dx = box.minimum_image(x[i] - x0[i]);
-      const double dy = box.minimum_image(y[i] - y0[i]);
-      const double dz = box.minimum_image(z[i] - z0[i]);
-      moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
-    }
+#pragma omp simd reduction(| : moved_far)
+  for (std::size_t i = begin; i < end; ++i) {
+    x[i] += dt * vx[i];
+    y[i] += dt * vy[i];
+    z[i] += dt * vz[i];
+    ix[i] += box.wrap_step(x[i]);
+    iy[i] += box.wrap_step(y[i]);
+    iz[i] += box.wrap_step(z[i]);
+    const double dx = box.minimum_image(x[i] - x0[i]);
+    const double dy = box.minimum_image(y[i] - y0[i]);
+    const double dz = box.minimum_image(z[i] - z0[i]);
+    moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
   }
   return moved_far != 0;
+}
+
+// Particles per chunk of the fused passes: small enough that a chunk's velocities are still in
+// L1 when the second operation reads them.
+constexpr std::size_t kChunk = 256;
+
+// The first half-kick, the drift and the list's displacement test in one pass over the particles
+// (chunk by chunk; the same operations per particle as three loops, so the same bits: at low
+// density these streaming passes, not the forces, are most of a step). Returns whether a rebuild
+// is due.
+template <bool kFriction>
+static bool kick_and_drift(Particles& p, double h, const NeighborList& list, const Box& box,
+                           double dt) {
+  const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
+  bool moved_far = false;
+#pragma omp parallel for schedule(static) reduction(|| : moved_far)
+  for (std::size_t c = 0; c < chunks; ++c) {
+    const std::size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
+    half_kick<kFriction>(p, h, begin, end);
+    moved_far = drift(p, list, box, dt, begin, end) || moved_far;
+  }
+  return moved_far;
 }
 
 void Engine::step() {
@@ -154,12 +179,20 @@ template <bool kFriction>
 void Engine::advance() {
   const double dt = physics_.dt, half = 0.5 * dt;
   const Box box = box_;
-  if (kick_and_maybe_drift<kFriction, true>(particles_, half, list_, box, dt))
-    list_.rebuild(particles_, box_);
+  if (kick_and_drift<kFriction>(particles_, half, list_, box, dt)) list_.rebuild(particles_, box_);
   ++step_;
   compute_forces();
-  kick_and_maybe_drift<kFriction, false>(particles_, half, list_, box, dt);
-  if (heating_) heating_work_ += heating_->apply(particles_, step_);
+  Particles& p = particles_;
+  if (heating_) {  // the second half-kick inside the heating's pass (heating.hpp)
+    heating_work_ += heating_->apply(p, step_, [&](std::size_t begin, std::size_t end) {
+      half_kick<kFriction>(p, half, begin, end);
+    });
+  } else {
+    const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(static)
+    for (std::size_t c = 0; c < chunks; ++c)
+      half_kick<kFriction>(p, half, c * kChunk, std::min(n, (c + 1) * kChunk));
+  }
 }
 
 double Engine::kinetic_energy() const {
