@@ -7,9 +7,14 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <vector>
+
+#include <omp.h>
 
 #include "box.hpp"
 #include "contact_laws.hpp"
@@ -101,6 +106,39 @@ bool pair_rows(const PairArrays& a, const NeighborList& list, const Box& box,
   return overlap;
 }
 
+// Slab s's turn may come only after that of every slab it shares written particles with and that
+// precedes it in the phase order (neighbor_list.hpp): s - 1 and s + 1 cyclically, and, between
+// slabs 0 and S - 2, the last slab S - 1 that both write. Calls visit(q) for each such q.
+template <class Visit>
+void for_each_earlier_conflict(std::size_t s, std::size_t slabs, Visit&& visit) {
+  if (slabs < 3) return;  // one slab
+  auto earlier = [&](std::size_t q) {
+    if (q % 3 < s % 3) visit(q);
+  };
+  earlier((s + slabs - 1) % slabs);
+  earlier((s + 1) % slabs);
+  if (s == slabs - 2) earlier(0);
+}
+
+// Spins for up to 100 microseconds (a few slabs' work), then sleeps in the kernel
+// (std::atomic::wait, a futex). Sleeping at once cost the gain of not waiting for whole phases:
+// the wake-up takes tens of microseconds. Spinning or yielding without end held the very thread
+// waited for off its core where there are more threads than free cores: the unit tests, two
+// processes of two threads on two cores, ran 20x longer.
+inline void wait_until_done(const std::atomic<int>& flag) {
+  if (flag.load(std::memory_order_acquire) != 0) return;
+  const auto start = std::chrono::steady_clock::now();
+  do {
+    for (int k = 0; k < 32; ++k) {
+      if (flag.load(std::memory_order_acquire) != 0) return;
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();  // frees the core's shared resources while spinning
+#endif
+    }
+  } while (std::chrono::steady_clock::now() - start < std::chrono::microseconds(100));
+  flag.wait(0, std::memory_order_acquire);
+}
+
 template <class Law>
 CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Box& box,
                                 const ShellPotential& shell, const Law& law) {
@@ -108,26 +146,36 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
   const PairArrays a = PairArrays::of<Law>(p);
   const std::vector<std::size_t>& slab = list.slabs();
   const std::size_t slabs = slab.size() - 1;
+  // The slabs take their turns in the three phases (neighbor_list.hpp), with no barrier between
+  // phases: each thread runs a contiguous run of slabs (about the particles it zeroed, and that
+  // it kicks and drifts, so the forces' cache lines stay with it), in phase order, and a slab
+  // waits only for the earlier-phase slabs it shares particles with. Each particle's force thus
+  // receives its terms in the phase order whatever the thread count, and a thread is not held
+  // up by the whole phase: with 27 slabs (N = 32000, phi = 0.40) a barrier per phase left one
+  // thread 5 slabs and the other 4 in each phase.
+  std::vector<std::atomic<int>> done(slabs);
   bool overlap = false;
-#pragma omp parallel reduction(|| : overlap)
+  // Below a thousand particles a force call takes microseconds, less than waking a thread; and
+  // the order of the terms does not depend on the thread count, so one thread gives the same bits.
+  constexpr std::size_t kParallelFrom = 1024;
+#pragma omp parallel reduction(|| : overlap) if (n >= kParallelFrom)
   {
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       a.fx[i] = 0.0, a.fy[i] = 0.0, a.fz[i] = 0.0;
       if constexpr (Law::kUsesVelocity) a.ffx[i] = 0.0f, a.ffy[i] = 0.0f, a.ffz[i] = 0.0f;
-    }
-    // Three phases (neighbor_list.hpp): within one, no two slabs write to the same particle, and
-    // each particle's force receives its terms in an order fixed by the slabs alone. The loop's
-    // end is the barrier between phases. Static, so that each thread takes the slabs of about
-    // the particles it zeroed and that it kicks and drifts: with the slabs dealt out dynamically
-    // the forces' cache lines moved between the cores at every phase, and two threads were
-    // slower than one at phi = 0.10.
-    const std::size_t phases = slabs == 1 ? 1 : 3;
-    for (std::size_t phase = 0; phase < phases; ++phase) {
-#pragma omp for schedule(static)
-      for (std::size_t s = phase; s < slabs; s += phases)
+    }  // the loop's end is a barrier: every force is zero before any slab adds to it
+    const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t first = slabs * t / threads, last = slabs * (t + 1) / threads;
+    for (std::size_t phase = 0; phase < 3; ++phase)
+      for (std::size_t s = first; s < last; ++s) {
+        if (s % 3 != phase) continue;  // (a single slab, s = 0, runs in phase 0)
+        for_each_earlier_conflict(s, slabs, [&](std::size_t q) { wait_until_done(done[q]); });
         overlap = pair_rows(a, list, box, shell, law, slab[s], slab[s + 1]) || overlap;
-    }
+        done[s].store(1, std::memory_order_release);
+        done[s].notify_all();
+      }
   }
   CoreOverlap result;
   if (overlap) {  // rare: find the worst pair serially, for the error message

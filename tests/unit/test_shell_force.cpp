@@ -137,11 +137,12 @@ TEST(PairKernel, FrictionObeysNewtonsThirdLaw) {
 }
 
 // Each force is summed in an order fixed by the list's slabs, whichever thread runs which slab:
-// one, two and three threads give the same bits (three leaves a different slab to each thread in
-// every phase). A box of 12.5 has 10 layers, so 9 slabs.
+// one, two and three threads give the same bits (with three, each thread owns one slab of each
+// phase, and every slab waits on another thread's). A box of 14.5 has 11 layers, so 9 slabs;
+// 1500 particles, above the size from which the loop runs in parallel.
 TEST(PairKernel, ForcesAreBitwiseTheSameOnOneTwoAndThreeThreads) {
-  const md::Box box(12.5);
-  const md::Particles gas = fixtures::random_gas(900, box, 1.01, 1.0, 8);
+  const md::Box box(14.5);
+  const md::Particles gas = fixtures::random_gas(1500, box, 1.01, 1.0, 8);
   md::Physics physics;
   physics.mu = 0.2;
   std::vector<std::vector<double>> forces;
