@@ -148,8 +148,8 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
   const std::size_t slabs = slab.size() - 1;
   // The slabs take their turns in the three phases (neighbor_list.hpp), with no barrier between
   // phases: each thread runs a contiguous run of slabs (about the particles it zeroed, and that
-  // it kicks and drifts, so the forces' cache lines stay with it), in phase order, and a slab
-  // waits only for the earlier-phase slabs it shares particles with. Each particle's force thus
+  // it kicks and drifts, so the forces' cache lines stay with it), and a slab waits only for
+  // the earlier-phase slabs it shares particles with. Each particle's force thus
   // receives its terms in the phase order whatever the thread count, and a thread is not held
   // up by the whole phase: with 27 slabs (N = 32000, phi = 0.40) a barrier per phase left one
   // thread 5 slabs and the other 4 in each phase.
@@ -168,14 +168,20 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
     const auto threads = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t first = slabs * t / threads, last = slabs * (t + 1) / threads;
-    for (std::size_t phase = 0; phase < 3; ++phase)
-      for (std::size_t s = first; s < last; ++s) {
-        if (s % 3 != phase) continue;  // (a single slab, s = 0, runs in phase 0)
-        for_each_earlier_conflict(s, slabs, [&](std::size_t q) { wait_until_done(done[q]); });
-        overlap = pair_rows(a, list, box, shell, law, slab[s], slab[s + 1]) || overlap;
-        done[s].store(1, std::memory_order_release);
-        done[s].notify_all();
-      }
+    auto run = [&](std::size_t s) {
+      for_each_earlier_conflict(s, slabs, [&](std::size_t q) { wait_until_done(done[q]); });
+      overlap = pair_rows(a, list, box, shell, law, slab[s], slab[s + 1]) || overlap;
+      done[s].store(1, std::memory_order_release);
+      done[s].notify_all();
+    };
+    // The thread's slabs in the order 0, 1, 3, 2, 4, 6, 5, ...: each phase-2 slab right after
+    // the phase-0 slab that follows it, which is a valid order of the phases (every slab after
+    // the earlier-phase slabs it conflicts with) that sweeps the particles once. Phase by phase,
+    // the particles were swept three times per call, from memory at N = 350000.
+    for (std::size_t k = first; k <= last; ++k) {
+      if (k < last && k % 3 != 2) run(k);
+      if (k > first && (k - 1) % 3 == 2) run(k - 1);
+    }
   }
   CoreOverlap result;
   if (overlap) {  // rare: find the worst pair serially, for the error message
