@@ -174,13 +174,24 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
       done[s].store(1, std::memory_order_release);
       done[s].notify_all();
     };
-    // The thread's slabs in the order 0, 1, 3, 2, 4, 6, 5, ...: each phase-2 slab right after
-    // the phase-0 slab that follows it, which is a valid order of the phases (every slab after
-    // the earlier-phase slabs it conflicts with) that sweeps the particles once. Phase by phase,
-    // the particles were swept three times per call, from memory at N = 350000.
-    for (std::size_t k = first; k <= last; ++k) {
-      if (k < last && k % 3 != 2) run(k);
-      if (k > first && (k - 1) % 3 == 2) run(k - 1);
+    // Each thread sweeps its slabs once (phase by phase, it swept its particles three times per
+    // call, from memory at N = 350000), in an order that puts every slab after the earlier-phase
+    // slabs it shares particles with. Upward: 0, 1, 3, 2, 4, 6, 5, ... (a phase-2 slab right
+    // after the phase-0 slab that follows it); downward, whole triples (3m, 3m+1, 3m+2) from the
+    // top. Neighbouring threads run in opposite directions, so that they start, or finish, at
+    // their common boundary together: with all threads upward, the second thread's first slab
+    // waited for the first thread's last one, and two threads ran as one. The first thread runs
+    // upward, so that slab 0, which the last two slabs wait for across the periodic boundary,
+    // comes first (a single thread downward would wait for itself).
+    if (t % 2 == 0) {
+      for (std::size_t k = first; k <= last; ++k) {
+        if (k < last && k % 3 != 2) run(k);
+        if (k > first && (k - 1) % 3 == 2) run(k - 1);
+      }
+    } else if (last > first) {
+      for (std::size_t triple = (last - 1) / 3 + 1; triple-- > first / 3;)
+        for (std::size_t k = std::max(first, 3 * triple); k < std::min(last, 3 * triple + 3); ++k)
+          run(k);
     }
   }
   CoreOverlap result;
