@@ -36,7 +36,7 @@ struct CoreOverlap {
 //
 // Scalar on purpose: measured here against an AVX-512 form (eight rows per vector, the partners'
 // forces gathered, updated and scattered, lanes that hit the same partner done in turn), the
-// scalar loop was 1.4x to 1.7x faster (N = 32000, phi = 0.10 and 0.40, one thread): rows hold 0.7
+// scalar loop was 1.3x to 1.7x faster (N = 32000, phi = 0.10 and 0.40, one thread): rows hold 0.7
 // to 3.5 partners, so the lanes idle, and a scatter costs more than the branches it saves.
 template <class Law>
 bool pair_rows(const PairArrays& a, const NeighborList& list, const Box& box,
