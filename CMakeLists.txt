@@ -38,8 +38,8 @@ find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 add_subdirectory(kinetic)
 add_subdirectory(md)
+add_subdirectory(validate)  # its estimators have unit tests (test_crossover)
 if(NOT GRANULAR_UNIT_TESTS_ONLY)
-  add_subdirectory(validate)
   add_subdirectory(app)
 endif()
 
