@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <thread>
 #include <vector>
 
 #include <omp.h>
@@ -120,23 +121,25 @@ void for_each_earlier_conflict(std::size_t s, std::size_t slabs, Visit&& visit) 
   if (s == slabs - 2) earlier(0);
 }
 
-// Spins for up to 100 microseconds (a few slabs' work), then sleeps in the kernel
-// (std::atomic::wait, a futex). Sleeping at once cost the gain of not waiting for whole phases:
-// the wake-up takes tens of microseconds. Spinning or yielding without end held the very thread
-// waited for off its core where there are more threads than free cores: the unit tests, two
-// processes of two threads on two cores, ran 20x longer.
+// Spins for up to 100 microseconds (a few slabs' work), then polls with short sleeps. Spinning or
+// yielding without end held the very thread waited for off its core where there are more threads
+// than free cores: the unit tests, two processes of two threads on two cores, ran 20x longer.
+// Not std::atomic::wait with notify_all: with it the CLI test hung (timed out) in two of
+// about five suite runs (we take it for a lost wake-up: GCC 12's notify skips the futex when it
+// sees no waiter, and a release store may pass that check); a poll cannot miss the flag.
 inline void wait_until_done(const std::atomic<int>& flag) {
-  if (flag.load(std::memory_order_acquire) != 0) return;
   const auto start = std::chrono::steady_clock::now();
-  do {
-    for (int k = 0; k < 32; ++k) {
-      if (flag.load(std::memory_order_acquire) != 0) return;
+  while (flag.load(std::memory_order_acquire) == 0) {
+    if (std::chrono::steady_clock::now() - start < std::chrono::microseconds(100)) {
+      for (int k = 0; k < 32 && flag.load(std::memory_order_relaxed) == 0; ++k) {
 #if defined(__x86_64__) || defined(__i386__)
-      __builtin_ia32_pause();  // frees the core's shared resources while spinning
+        __builtin_ia32_pause();  // frees the core's shared resources while spinning
 #endif
+      }
+    } else {
+      std::this_thread::sleep_for(std::chrono::microseconds(20));
     }
-  } while (std::chrono::steady_clock::now() - start < std::chrono::microseconds(100));
-  flag.wait(0, std::memory_order_acquire);
+  }
 }
 
 template <class Law>
@@ -172,7 +175,6 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
       for_each_earlier_conflict(s, slabs, [&](std::size_t q) { wait_until_done(done[q]); });
       overlap = pair_rows(a, list, box, shell, law, slab[s], slab[s + 1]) || overlap;
       done[s].store(1, std::memory_order_release);
-      done[s].notify_all();
     };
     // Each thread sweeps its slabs once (phase by phase, it swept its particles three times per
     // call, from memory at N = 350000), in an order that puts every slab after the earlier-phase
