@@ -151,7 +151,10 @@ LogSlopeCurve log_slope_curve(const std::vector<double>& t, const std::vector<do
 }
 
 double crossover_time(const std::vector<double>& t, const std::vector<double>& T, double level) {
-  const LogSlopeCurve c = log_slope_curve(t, T);
+  return crossover_time(log_slope_curve(t, T), level);
+}
+
+double crossover_time(const LogSlopeCurve& c, double level) {
   double peak = 0;
   for (std::size_t i = 0; i < c.t.size(); ++i) {
     const double beta = std::abs(c.beta[i]);

@@ -48,6 +48,8 @@ struct LogSlopeCurve {
   std::vector<double> t, beta;
 };
 LogSlopeCurve log_slope_curve(const std::vector<double>& t, const std::vector<double>& T);
+// crossover_time from a curve already smoothed.
+double crossover_time(const LogSlopeCurve& curve, double level = kCrossoverLevel);
 
 // The standard error of the seed-averaged beta, from its scatter over the seeds' curves, as the
 // root mean square over the bins with t in [from, to]. NaN with fewer than two curves.

@@ -103,11 +103,13 @@ SteadyState steady_state(const Ensemble& e) {
   SteadyState s;
   const double from = 0.5 * end_time(e), to = end_time(e);
   std::vector<double> T, D, a2, a3, a4, ts;
+  std::vector<LogSlopeCurve> slopes;  // per run: its t_s, and the noise of the mean's beta
   double T_block = 0, D_fit = 0, a2_block = 0, a3_block = 0, a4_block = 0;
   for (const RunData* r : e.runs) {
     const WindowMean m = window_mean(col(r->thermo, "t"), col(r->thermo, "T"), from, to);
     T.push_back(m.mean), T_block = m.error;
-    ts.push_back(crossover_time(col(r->thermo, "t"), col(r->thermo, "T")));
+    slopes.push_back(log_slope_curve(col(r->thermo, "t"), col(r->thermo, "T")));
+    ts.push_back(crossover_time(slopes.back()));
     if (!r->msd.empty()) {
       std::vector<double> x, y;
       for (std::size_t i = 0; i < col(r->msd, "t").size(); ++i)
@@ -148,12 +150,7 @@ SteadyState steady_state(const Ensemble& e) {
   for (double x : ts)
     if (x > 0) valid.push_back(x);
   if (valid.size() >= 2) s.t_s_error = kinetic::mean_and_error(valid).error;
-  if (s.t_s > 0) {
-    std::vector<LogSlopeCurve> slopes;
-    for (const RunData* r : e.runs)
-      slopes.push_back(log_slope_curve(col(r->thermo, "t"), col(r->thermo, "T")));
-    s.t_s_noise = log_slope_noise(slopes, 0.5 * s.t_s, 2.0 * s.t_s);
-  }
+  if (s.t_s > 0) s.t_s_noise = log_slope_noise(slopes, 0.5 * s.t_s, 2.0 * s.t_s);
   return s;
 }
 
