@@ -3,7 +3,8 @@ target_include_directories(granular_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sce
 target_link_libraries(granular_scene PUBLIC tomlplusplus::tomlplusplus fmt::fmt)
 
 add_library(granular_md
-  engine/particles.cpp engine/neighbor_list.cpp engine/range_scan.cpp engine/heating.cpp
+  engine/particles.cpp engine/neighbor_list.cpp engine/range_scan.cpp engine/pair_rows_avx512.cpp
+  engine/heating.cpp
   engine/engine.cpp engine/initial_state.cpp
   io/atomic_file.cpp io/xyz.cpp io/csv_reader.cpp
   observe/csv_table.cpp observe/observers.cpp

@@ -50,7 +50,8 @@ class NeighborList {
   // The compressed rows themselves: row i is entries()[offsets()[i] .. offsets()[i + 1]).
   const std::int32_t* entries() const { return list_.get(); }
   const std::uint32_t* offsets() const { return offset_.data(); }
-  std::size_t size() const { return size_; }
+  std::size_t size() const { return size_; }               // entries
+  std::size_t rows() const { return offset_.size() - 1; }  // particles at the last build
   // Row boundaries of the slabs: slab s is rows [slabs()[s], slabs()[s + 1]). Their count is a
   // multiple of three, or one (a box of fewer than three cells a side, or a list built from an
   // order that is not the cell order, which only a hand-made state gives: the loop is then serial).

@@ -21,6 +21,7 @@
 #include "contact_laws.hpp"
 #include "neighbor_list.hpp"
 #include "pair_arrays.hpp"
+#include "pair_rows_avx512.hpp"
 #include "particles.hpp"
 
 namespace granular::md {
@@ -35,10 +36,11 @@ struct CoreOverlap {
 // Adds the forces of the pairs in rows [begin, end) to both partners; the forces must have been
 // zeroed. Returns whether some pair was inside the core.
 //
-// Scalar on purpose: measured here against an AVX-512 form (eight rows per vector, the partners'
-// forces gathered, updated and scattered, lanes that hit the same partner done in turn), the
-// scalar loop was 1.3x to 1.7x faster (N = 32000, phi = 0.10 and 0.40, one thread): rows hold 0.7
-// to 3.5 partners, so the lanes idle, and a scatter costs more than the branches it saves.
+// The portable form, and the reference that the AVX-512 form (pair_rows_avx512.hpp) matches bit
+// for bit. That form is the one an AVX-512 build runs: 1.5x to 1.8x faster at phi = 0.40 (N =
+// 32000, one thread). An earlier AVX-512 form that gave each lane a row was 1.3x to 1.7x slower
+// than this loop: rows hold 0.7 to 3.5 partners, so its lanes idled, and its vector scatter
+// cost more than the branches it saved.
 template <class Law>
 bool pair_rows(const PairArrays& a, const NeighborList& list, const Box& box,
                const ShellPotential& shell, const Law& law, std::size_t begin, std::size_t end) {
@@ -157,6 +159,13 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
   // up by the whole phase: with 27 slabs (N = 32000, phi = 0.40) a barrier per phase left one
   // thread 5 slabs and the other 4 in each phase.
   std::vector<std::atomic<int>> done(slabs);
+  auto rows = [&](std::size_t begin, std::size_t end) {
+#if GRANULAR_AVX512_PAIRS
+    return pair_rows_avx512(a, list, box, shell, law, begin, end);
+#else
+    return pair_rows(a, list, box, shell, law, begin, end);
+#endif
+  };
   bool overlap = false;
   // Below a thousand particles a force call takes microseconds, less than waking a thread; and
   // the order of the terms does not depend on the thread count, so one thread gives the same bits.
@@ -173,7 +182,7 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
     const std::size_t first = slabs * t / threads, last = slabs * (t + 1) / threads;
     auto run = [&](std::size_t s) {
       for_each_earlier_conflict(s, slabs, [&](std::size_t q) { wait_until_done(done[q]); });
-      overlap = pair_rows(a, list, box, shell, law, slab[s], slab[s + 1]) || overlap;
+      overlap = rows(slab[s], slab[s + 1]) || overlap;
       done[s].store(1, std::memory_order_release);
     };
     // Each thread sweeps its slabs once (phase by phase, it swept its particles three times per

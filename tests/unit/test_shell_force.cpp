@@ -162,3 +162,85 @@ TEST(PairKernel, ForcesAreBitwiseTheSameOnOneTwoAndThreeThreads) {
   EXPECT_GT(std::count_if(forces[0].begin(), forces[0].end(), [](double f) { return f != 0; }),
             300);
 }
+
+namespace {
+
+// Forces of every row by one form of the rows, in three row ranges in turn (as slabs
+// are run), from zero: fx, fy, fz, then the friction parts.
+template <class Law, class Rows>
+std::vector<double> forces_by(md::Particles p, bool& core, Rows&& rows) {
+  const std::size_t n = p.size();
+  std::fill(p.fx.begin(), p.fx.end(), 0.0);
+  std::fill(p.fy.begin(), p.fy.end(), 0.0);
+  std::fill(p.fz.begin(), p.fz.end(), 0.0);
+  p.enable_friction_forces();
+  const md::PairArrays a = md::PairArrays::of<Law>(p);
+  core = false;
+  for (std::size_t part = 0; part < 3; ++part)
+    core = rows(a, n * part / 3, n * (part + 1) / 3) || core;
+  std::vector<double> f(p.fx);
+  f.insert(f.end(), p.fy.begin(), p.fy.end());
+  f.insert(f.end(), p.fz.begin(), p.fz.end());
+  f.insert(f.end(), p.ffx.begin(), p.ffx.end());
+  f.insert(f.end(), p.ffy.begin(), p.ffy.end());
+  f.insert(f.end(), p.ffz.begin(), p.ffz.end());
+  return f;
+}
+
+// The AVX-512 rows against the scalar rows, bit for bit, for both laws; returns the number of
+// nonzero force components, so that a caller can check that there was something to compare.
+long expect_vector_rows_give_the_scalar_bits(md::Particles p, const md::Box& box,
+                                             bool expect_core) {
+  const md::Physics physics;
+  md::NeighborList list(physics.shell.R2, physics.skin);
+  list.rebuild(p, box);
+  // Equal velocities in a few listed pairs: g = 0, the friction law's capped branch.
+  for (std::size_t i = 0; i < p.size(); i += 7)
+    if (list.count(i) > 0) {
+      const std::int32_t j = list.neighbors(i)[0];
+      p.vx[j] = p.vx[i], p.vy[j] = p.vy[i], p.vz[j] = p.vz[i];
+    }
+  long nonzero = 0;
+  auto compare = [&](const auto& law) {
+    using Law = std::decay_t<decltype(law)>;
+    bool core_scalar = false, core_vector = false;
+    const auto scalar = forces_by<Law>(p, core_scalar, [&](auto& a, auto begin, auto end) {
+      return md::pair_rows(a, list, box, physics.shell, law, begin, end);
+    });
+    const auto vector = forces_by<Law>(p, core_vector, [&](auto& a, auto begin, auto end) {
+      return md::pair_rows_avx512(a, list, box, physics.shell, law, begin, end);
+    });
+    EXPECT_EQ(scalar, vector);
+    EXPECT_EQ(core_scalar, expect_core);
+    EXPECT_EQ(core_vector, expect_core);
+    nonzero += std::count_if(scalar.begin(), scalar.end(), [](double f) { return f != 0; });
+  };
+  compare(md::Frictionless{});
+  compare(md::SolidFriction{0.2, physics.dt});
+  return nonzero;
+}
+
+}  // namespace
+
+// The AVX-512 rows (pair_rows_avx512.hpp) must give the scalar rows' bits: both the golden
+// trajectories and builds without AVX-512 rest on it. A dense fluid (rows longer than a vector,
+// chunks of 128 entries split across rows), a dilute gas (eight entries spanning more than 16
+// rows, where the rows' coordinates are gathered), and a pair inside the core, which both must
+// report.
+TEST(PairKernel, VectorRowsGiveTheScalarRowsBits) {
+#if !GRANULAR_AVX512_PAIRS
+  GTEST_SKIP() << "built without AVX-512";
+#else
+  md::Box dense_box;
+  const md::Particles dense = fixtures::relaxed_fluid(2000, 0.40, 1.0, 0.5, 3, dense_box);
+  EXPECT_GT(expect_vector_rows_give_the_scalar_bits(dense, dense_box, false), 9000);  // of 18000
+  const md::Box dilute_box(24.0);
+  const md::Particles dilute = fixtures::random_gas(700, dilute_box, 1.01, 1.0, 4);
+  EXPECT_GT(expect_vector_rows_give_the_scalar_bits(dilute, dilute_box, false), 300);
+  md::Particles overlapping = dilute;
+  overlapping.x[1] = overlapping.x[0] + 0.98, overlapping.y[1] = overlapping.y[0];
+  overlapping.z[1] = overlapping.z[0];
+  dilute_box.wrap(overlapping.x[1]);
+  expect_vector_rows_give_the_scalar_bits(overlapping, dilute_box, true);
+#endif
+}

@@ -1,0 +1,268 @@
+#include "pair_rows_avx512.hpp"
+
+#if GRANULAR_AVX512_PAIRS
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace granular::md {
+namespace {
+
+// GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on _mm512_roundscale_pd and masked
+// gathers (GCC PR 105593, fixed in GCC 13); the warning is about the header's dummy operands.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+constexpr std::uint32_t kChunk = 128;  // list entries per pass of the vector stage
+
+// Box::minimum_image on eight lanes, with the scalar form's operations: d - L nearbyint(d / L).
+inline __m512d minimum_image(__m512d d, __m512d L, __m512d inv_L) {
+  const __m512d images =
+      _mm512_roundscale_pd(_mm512_mul_pd(d, inv_L), _MM_FROUND_CUR_DIRECTION | _MM_FROUND_NO_EXC);
+  return _mm512_fnmadd_pd(L, images, d);
+}
+
+// The pairs of one chunk that lie inside the shell, in list order, with what the scatter needs:
+// without friction the pair's |F^n|/r and separation (the scalar loop fuses their products into
+// its sums), with friction the conservative and friction forces themselves (which it rounds).
+struct ShellPairs {
+  alignas(64) std::int32_t i[kChunk + 16];
+  alignas(64) std::int32_t j[kChunk + 16];
+  alignas(64) double dx[kChunk + 8], dy[kChunk + 8], dz[kChunk + 8];
+  alignas(64) double r2[kChunk + 8];
+  alignas(64) double radial[kChunk + 8];                              // |F^n| / r
+  alignas(64) double px[kChunk + 8], py[kChunk + 8], pz[kChunk + 8];  // conservative, on i
+  alignas(64) double qx[kChunk + 8], qy[kChunk + 8], qz[kChunk + 8];  // friction, on i
+  std::uint32_t count = 0;
+};
+
+// Row index of each entry k in [k0, k1): rows[k - k0] (room for kChunk + 8). `row` is a row
+// whose entries start at or before k0; returns the row holding k1 - 1. Each row stores its index
+// eight at a time from its first entry on, and the next row overwrites the excess: without a
+// branch on the row's length, which varies at random (0 to ~10 entries) and mispredicted.
+std::size_t label_rows(const std::uint32_t* offsets, std::size_t row, std::uint32_t k0,
+                       std::uint32_t k1, std::int32_t* rows) {
+  while (offsets[row + 1] <= k0) ++row;
+  const std::size_t first_row = row;
+  for (; offsets[row] < k1; ++row) {
+    const __m256i label = _mm256_set1_epi32(static_cast<std::int32_t>(row));
+    std::uint32_t k = row == first_row ? k0 : offsets[row];
+    const std::uint32_t stop = std::min(offsets[row + 1], k1);
+    do {
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(rows + (k - k0)), label);
+      k += 8;
+    } while (k < stop);
+  }
+  return row - 1;
+}
+
+// The first vector stage: entries [k0, k1) eight at a time; the pairs inside the shell are
+// compressed into `out` with their separations. Returns whether a pair was inside the core.
+inline bool select_shell_pairs(const PairArrays& a, std::size_t n, const std::int32_t* entries,
+                               const std::int32_t* rows, std::uint32_t k0, std::uint32_t k1,
+                               const Box& box, const ShellPotential& shell, ShellPairs& out) {
+  const __m512d L = _mm512_set1_pd(box.L), inv_L = _mm512_set1_pd(box.inv_L);
+  const __m512d R1sq = _mm512_set1_pd(shell.R1 * shell.R1);
+  const __m512d R2sq = _mm512_set1_pd(shell.R2 * shell.R2);
+  const __m512d zero = _mm512_setzero_pd();
+  __mmask8 core = 0;
+  std::uint32_t m = 0;
+  for (std::uint32_t k = k0; k < k1; k += 8) {
+    const std::uint32_t left = k1 - k;
+    const __mmask8 valid = left >= 8 ? 0xff : static_cast<__mmask8>((1u << left) - 1);
+    const __m256i j = _mm256_maskz_loadu_epi32(valid, entries + k);
+    const __m256i i = _mm256_maskz_loadu_epi32(valid, rows + (k - k0));
+    auto gather = [&](const double* base, __m256i index) {
+      return _mm512_mask_i32gather_pd(zero, valid, index, base, 8);
+    };
+    // The lanes' own rows are few and consecutive (ascending labels): their coordinates come
+    // from two plain loads and a permute where they span fewer than 16 rows, which is nearly
+    // always (a gather costs several times as much); the last rows of the arrays are gathered.
+    __m512d xi, yi, zi;
+    const std::int32_t low = rows[k - k0], high = rows[k - k0 + (left >= 8 ? 7 : left - 1)];
+    if (high - low < 16 && static_cast<std::size_t>(low) + 16 <= n) {
+      const __m512i index = _mm512_cvtepi32_epi64(_mm256_sub_epi32(i, _mm256_set1_epi32(low)));
+      auto window = [&](const double* base) {
+        return _mm512_permutex2var_pd(_mm512_loadu_pd(base + low), index,
+                                      _mm512_loadu_pd(base + low + 8));
+      };
+      xi = window(a.x), yi = window(a.y), zi = window(a.z);
+    } else {
+      xi = gather(a.x, i), yi = gather(a.y, i), zi = gather(a.z, i);
+    }
+    const __m512d dx = minimum_image(_mm512_sub_pd(xi, gather(a.x, j)), L, inv_L);
+    const __m512d dy = minimum_image(_mm512_sub_pd(yi, gather(a.y, j)), L, inv_L);
+    const __m512d dz = minimum_image(_mm512_sub_pd(zi, gather(a.z, j)), L, inv_L);
+    // dy^2 first, then dx^2 and dz^2 fused in: the order GCC gives the scalar loop's
+    // dx * dx + dy * dy + dz * dz, so that both paths give the same bits.
+    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)));
+    const __mmask8 inside = _mm512_mask_cmp_pd_mask(valid, r2, R2sq, _CMP_LT_OQ);
+    const __mmask8 hit_core = _mm512_mask_cmp_pd_mask(inside, r2, R1sq, _CMP_LE_OQ);
+    core |= hit_core;
+    const __mmask8 shell_lanes = inside & static_cast<__mmask8>(~hit_core);
+    auto keep = [&](double* to, __m512d v) {
+      _mm512_storeu_pd(to + m, _mm512_maskz_compress_pd(shell_lanes, v));
+    };
+    auto keep_index = [&](std::int32_t* to, __m256i v) {
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(to + m),
+                          _mm256_maskz_compress_epi32(shell_lanes, v));
+    };
+    keep_index(out.i, i);
+    keep_index(out.j, j);
+    keep(out.dx, dx);
+    keep(out.dy, dy);
+    keep(out.dz, dz);
+    keep(out.r2, r2);
+    m += static_cast<std::uint32_t>(__builtin_popcount(shell_lanes));
+  }
+  out.count = m;
+  return core != 0;
+}
+
+// The second vector stage, on the shell pairs only (every lane busy): the shell force, and with
+// friction SolidFriction::coefficient, with the scalar loop's operations lane-wise.
+template <class Law>
+void evaluate_shell_pairs(const PairArrays& a, const ShellPotential& shell, const Law& law,
+                          ShellPairs& pairs) {
+  const __m512d R1 = _mm512_set1_pd(shell.R1), R2 = _mm512_set1_pd(shell.R2);
+  const __m512d amplitude = _mm512_set1_pd(2.0 * shell.V0 * (shell.R2 - shell.R1));
+  const __m512d zero = _mm512_setzero_pd();
+  for (std::uint32_t q = 0; q < pairs.count; q += 8) {
+    const std::uint32_t left = pairs.count - q;
+    const __mmask8 valid = left >= 8 ? 0xff : static_cast<__mmask8>((1u << left) - 1);
+    // Padding lanes hold r2 = 0: their results are never read.
+    const __m512d r = _mm512_sqrt_pd(_mm512_maskz_loadu_pd(valid, pairs.r2 + q));
+    const __m512d s = _mm512_sub_pd(r, R1);
+    const __m512d normal = _mm512_div_pd(_mm512_mul_pd(_mm512_sub_pd(R2, r), amplitude),
+                                         _mm512_mul_pd(_mm512_mul_pd(s, s), s));
+    const __m512d radial = _mm512_div_pd(normal, r);
+    if constexpr (Law::kUsesVelocity) {
+      const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pairs.i + q));
+      const __m256i j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pairs.j + q));
+      auto gather = [&](const double* base, __m256i index) {
+        return _mm512_mask_i32gather_pd(zero, valid, index, base, 8);
+      };
+      const __m512d gx = _mm512_sub_pd(gather(a.vx, i), gather(a.vx, j));
+      const __m512d gy = _mm512_sub_pd(gather(a.vy, i), gather(a.vy, j));
+      const __m512d gz = _mm512_sub_pd(gather(a.vz, i), gather(a.vz, j));
+      const __m512d g =
+          _mm512_sqrt_pd(_mm512_fmadd_pd(gz, gz, _mm512_fmadd_pd(gx, gx, _mm512_mul_pd(gy, gy))));
+      const __m512d stick = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(2.0 * law.mu), normal),
+                                          _mm512_set1_pd(law.dt));
+      // (-mu |F^n|) / max(...) is exactly -c of the scalar form (rounding is odd-symmetric).
+      const __m512d minus_c =
+          _mm512_div_pd(_mm512_mul_pd(normal, _mm512_set1_pd(-law.mu)),
+                        _mm512_max_pd(_mm512_max_pd(stick, g), _mm512_set1_pd(1e-300)));
+      const __m512d dx = _mm512_loadu_pd(pairs.dx + q), dy = _mm512_loadu_pd(pairs.dy + q),
+                    dz = _mm512_loadu_pd(pairs.dz + q);
+      _mm512_storeu_pd(pairs.px + q, _mm512_mul_pd(radial, dx));
+      _mm512_storeu_pd(pairs.py + q, _mm512_mul_pd(radial, dy));
+      _mm512_storeu_pd(pairs.pz + q, _mm512_mul_pd(radial, dz));
+      _mm512_storeu_pd(pairs.qx + q, _mm512_mul_pd(minus_c, gx));
+      _mm512_storeu_pd(pairs.qy + q, _mm512_mul_pd(minus_c, gy));
+      _mm512_storeu_pd(pairs.qz + q, _mm512_mul_pd(minus_c, gz));
+    } else {
+      (void)a, (void)law;
+      _mm512_storeu_pd(pairs.radial + q, radial);
+    }
+  }
+}
+
+#pragma GCC diagnostic pop
+
+// The running sums of the row being scattered; a row's sum goes to its particle once the next
+// row starts, as in the scalar loop (every later row's partners lie above it).
+struct RowSums {
+  std::int32_t row = -1;
+  double fx = 0.0, fy = 0.0, fz = 0.0;
+  double ffx = 0.0, ffy = 0.0, ffz = 0.0;
+};
+
+template <class Law>
+void flush_row(const PairArrays& a, RowSums& sums) {
+  if (sums.row < 0) return;
+  const std::int32_t i = sums.row;
+  if constexpr (Law::kUsesVelocity) {
+    a.ffx[i] += static_cast<float>(sums.ffx);
+    a.ffy[i] += static_cast<float>(sums.ffy);
+    a.ffz[i] += static_cast<float>(sums.ffz);
+    sums.fx += sums.ffx, sums.fy += sums.ffy, sums.fz += sums.ffz;
+  }
+  a.fx[i] += sums.fx;
+  a.fy[i] += sums.fy;
+  a.fz[i] += sums.fz;
+}
+
+// The scalar stage: each shell pair's force to both partners, with the scalar loop's operations
+// in its order (its fused multiply-adds written out as std::fma), hence its bits.
+template <class Law>
+void scatter_shell_pairs(const PairArrays& a, const ShellPairs& pairs, RowSums& sums) {
+  double* __restrict fx_out = a.fx;
+  double* __restrict fy_out = a.fy;
+  double* __restrict fz_out = a.fz;
+  for (std::uint32_t q = 0; q < pairs.count; ++q) {
+    const std::int32_t i = pairs.i[q], j = pairs.j[q];
+    if (i != sums.row) {
+      flush_row<Law>(a, sums);
+      sums = RowSums{i};
+    }
+    if constexpr (Law::kUsesVelocity) {
+      const double px = pairs.px[q], py = pairs.py[q], pz = pairs.pz[q];
+      const double qx = pairs.qx[q], qy = pairs.qy[q], qz = pairs.qz[q];
+      sums.fx += px, sums.fy += py, sums.fz += pz;
+      sums.ffx += qx, sums.ffy += qy, sums.ffz += qz;
+      a.ffx[j] -= static_cast<float>(qx);
+      a.ffy[j] -= static_cast<float>(qy);
+      a.ffz[j] -= static_cast<float>(qz);
+      fx_out[j] -= px + qx;
+      fy_out[j] -= py + qy;
+      fz_out[j] -= pz + qz;
+    } else {
+      const double w = pairs.radial[q], dx = pairs.dx[q], dy = pairs.dy[q], dz = pairs.dz[q];
+      sums.fx = std::fma(w, dx, sums.fx);
+      sums.fy = std::fma(w, dy, sums.fy);
+      sums.fz = std::fma(w, dz, sums.fz);
+      fx_out[j] = std::fma(-w, dx, fx_out[j]);
+      fy_out[j] = std::fma(-w, dy, fy_out[j]);
+      fz_out[j] = std::fma(-w, dz, fz_out[j]);
+    }
+  }
+}
+
+}  // namespace
+
+template <class Law>
+bool pair_rows_avx512(const PairArrays& a, const NeighborList& list, const Box& box,
+                      const ShellPotential& shell, const Law& law, std::size_t begin,
+                      std::size_t end) {
+  const std::uint32_t* offsets = list.offsets();
+  const std::uint32_t first = offsets[begin], last = offsets[end];
+  alignas(64) std::int32_t rows[kChunk + 8];
+  ShellPairs pairs;
+  RowSums sums;
+  bool core = false;
+  std::size_t row = begin;
+  for (std::uint32_t k0 = first; k0 < last; k0 += kChunk) {
+    const std::uint32_t k1 = std::min(last, k0 + kChunk);
+    row = label_rows(offsets, row, k0, k1, rows);
+    core =
+        select_shell_pairs(a, list.rows(), list.entries(), rows, k0, k1, box, shell, pairs) || core;
+    evaluate_shell_pairs(a, shell, law, pairs);
+    scatter_shell_pairs<Law>(a, pairs, sums);
+  }
+  flush_row<Law>(a, sums);
+  return core;
+}
+
+template bool pair_rows_avx512(const PairArrays&, const NeighborList&, const Box&,
+                               const ShellPotential&, const Frictionless&, std::size_t,
+                               std::size_t);
+template bool pair_rows_avx512(const PairArrays&, const NeighborList&, const Box&,
+                               const ShellPotential&, const SolidFriction&, std::size_t,
+                               std::size_t);
+
+}  // namespace granular::md
+
+#endif
