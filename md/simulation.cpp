@@ -17,7 +17,7 @@ namespace granular::md {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr char kCheckpointMagic[8] = {'G', 'R', 'N', 'C', 'K', 'P', 'T', '1'};
+constexpr char kCheckpointMagic[8] = {'G', 'R', 'N', 'C', 'K', 'P', 'T', '2'};
 // Without [run] checkpoint_every, a checkpoint is still written every few minutes of wall time.
 constexpr double kWallCheckpointSeconds = 300.0;
 
@@ -71,6 +71,8 @@ void Simulation::write_checkpoint() const {
   Engine::Saved saved = engine_->save();
   write_pod(out, saved.step);
   write_pod(out, saved.heating_work_total);
+  write_pod(out, saved.friction_work_total);
+  write_pod(out, saved.pending_friction_work);
   write_pod(out, saved.random_draws);
   write_pod(out, relax_wall_seconds_);
   write_pod(out, production_wall_seconds_);
@@ -105,6 +107,8 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   Engine::Saved saved;
   read_pod(in, saved.step);
   read_pod(in, saved.heating_work_total);
+  read_pod(in, saved.friction_work_total);
+  read_pod(in, saved.pending_friction_work);
   read_pod(in, saved.random_draws);
   read_pod(in, sim.relax_wall_seconds_);
   read_pod(in, sim.production_wall_seconds_);

@@ -37,6 +37,7 @@ Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first
   step_ = first_step;
   list_.rebuild(particles_, box_);
   compute_forces();
+  if (particles_.has_friction_forces()) pending_friction_work_ = next_kick_friction_work();
 }
 
 // Builds what the physics names (heating, friction-force arrays, kept if the particles carry
@@ -53,9 +54,14 @@ Engine::Engine(NoSetup, Particles particles, Box box, Physics physics)
 }
 
 Engine::Saved Engine::save() const {
-  return {particles_,          step_,
-          heating_work_,       random_draws(),
-          list_.reference_x(), list_.reference_y(),
+  return {particles_,
+          step_,
+          heating_work_,
+          friction_work_,
+          pending_friction_work_,
+          random_draws(),
+          list_.reference_x(),
+          list_.reference_y(),
           list_.reference_z()};
 }
 
@@ -63,6 +69,8 @@ std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
   std::unique_ptr<Engine> e(new Engine(NoSetup{}, std::move(saved.particles), box, physics));
   e->step_ = saved.step;
   e->heating_work_ = saved.heating_work_total;
+  e->friction_work_ = saved.friction_work_total;
+  e->pending_friction_work_ = saved.pending_friction_work;
   if (e->heating_) e->heating_->set_draws(saved.random_draws);
   e->list_.restore(e->particles_, box, std::move(saved.list_x), std::move(saved.list_y),
                    std::move(saved.list_z));
@@ -81,11 +89,7 @@ void Engine::compute_forces() {
   }
 }
 
-// v += h f for particles [begin, end). With friction, also books its work exactly: a kick changes
-// the kinetic energy by h f.(v_a + v_b)/2, so the friction part f^f does work
-// h f^f.(v_a + v_b)/2 = h f^f.(v_a + h f/2). The energy balance E(t) - E(0) = W_heating -
-// W_friction then closes up to the conservative integration error of velocity Verlet alone.
-template <bool kFriction>
+// v += h f for particles [begin, end).
 static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end) {
   // Raw restrict pointers: through the vectors' members the compiler must assume the stores may
   // alias the other arrays' data pointers, and leaves the loop scalar.
@@ -95,22 +99,65 @@ static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end
   const double* __restrict fx = p.fx.data();
   const double* __restrict fy = p.fy.data();
   const double* __restrict fz = p.fz.data();
-  double* __restrict work = kFriction ? p.friction_work.data() : nullptr;
-  const float* __restrict ffx = kFriction ? p.ffx.data() : nullptr;
-  const float* __restrict ffy = kFriction ? p.ffy.data() : nullptr;
-  const float* __restrict ffz = kFriction ? p.ffz.data() : nullptr;
 #pragma omp simd
   for (std::size_t i = begin; i < end; ++i) {
-    if constexpr (kFriction) {
-      const double mx = vx[i] + 0.5 * h * fx[i], my = vy[i] + 0.5 * h * fy[i],
-                   mz = vz[i] + 0.5 * h * fz[i];
-      work[i] -= h * (ffx[i] * mx + ffy[i] * my + ffz[i] * mz);
-    }
     vx[i] += h * fx[i];
     vy[i] += h * fy[i];
     vz[i] += h * fz[i];
   }
 }
+
+// The friction's books. A kick v_a -> v_b = v_a + h f changes the kinetic energy by
+// h f.(v_a + v_b)/2 exactly, so the friction part f^f does work h f^f.(v_a + h f/2): the balance
+// E(t) - E(0) = W_heating - W_friction then closes up to the conservative integration error of
+// velocity Verlet alone. Both half-kicks that use one force are booked in the pass of the second
+// (the next step's first kick starts from the velocities that pass leaves, less the mean it
+// removes), so the first kick streams no friction data: sums[0] += sum f^f.(v + h f/2) over
+// [begin, end) at the present velocities, and with `totals` also sums[1..3] += sum f^f.
+static void add_friction_power(const Particles& p, double h, std::size_t begin, std::size_t end,
+                               double* sums, bool totals) {
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict fz = p.fz.data();
+  const float* __restrict ffx = p.ffx.data();
+  const float* __restrict ffy = p.ffy.data();
+  const float* __restrict ffz = p.ffz.data();
+  double power = 0.0, sx = 0.0, sy = 0.0, sz = 0.0;
+#pragma omp simd reduction(+ : power, sx, sy, sz)
+  for (std::size_t i = begin; i < end; ++i) {
+    const double mx = vx[i] + 0.5 * h * fx[i], my = vy[i] + 0.5 * h * fy[i],
+                 mz = vz[i] + 0.5 * h * fz[i];
+    power += ffx[i] * mx + ffy[i] * my + ffz[i] * mz;
+    sx += ffx[i], sy += ffy[i], sz += ffz[i];
+  }
+  sums[0] += power;
+  if (totals) sums[1] += sx, sums[2] += sy, sums[3] += sz;
+}
+
+namespace {
+
+// The second half-kick, as the heating pass's chunk hooks (heating.hpp); with friction it also
+// sums what both kicks of the present force need (Engine::book_friction_work): before the kick,
+// the power at the velocities it starts from; after it (and the noise), the power at the
+// velocities the next kick starts from, and the total friction force.
+template <bool kFriction>
+struct SecondHalfKick {
+  static constexpr std::size_t kSums = kFriction ? 5 : 0;
+  Particles& p;
+  double h;
+  void before(std::size_t begin, std::size_t end, double* sums) const {
+    if constexpr (kFriction) add_friction_power(p, h, begin, end, sums, false);
+    half_kick(p, h, begin, end);
+  }
+  void after(std::size_t begin, std::size_t end, double* sums) const {
+    if constexpr (kFriction) add_friction_power(p, h, begin, end, sums + 1, true);
+  }
+};
+
+}  // namespace
 
 // x += dt v for particles [begin, end), wrapped, and whether one of them has moved farther than
 // the list's trigger distance since its last build.
@@ -154,7 +201,6 @@ constexpr std::size_t kChunk = 256;
 // (chunk by chunk; the same operations per particle as three loops, so the same bits: at low
 // density these streaming passes, not the forces, are most of a step). Returns whether a rebuild
 // is due.
-template <bool kFriction>
 static bool kick_and_drift(Particles& p, double h, const NeighborList& list, const Box& box,
                            double dt) {
   const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
@@ -162,7 +208,7 @@ static bool kick_and_drift(Particles& p, double h, const NeighborList& list, con
 #pragma omp parallel for schedule(static) reduction(|| : moved_far)
   for (std::size_t c = 0; c < chunks; ++c) {
     const std::size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
-    half_kick<kFriction>(p, h, begin, end);
+    half_kick(p, h, begin, end);
     moved_far = drift(p, list, box, dt, begin, end) || moved_far;
   }
   return moved_far;
@@ -179,20 +225,56 @@ template <bool kFriction>
 void Engine::advance() {
   const double dt = physics_.dt, half = 0.5 * dt;
   const Box box = box_;
-  if (kick_and_drift<kFriction>(particles_, half, list_, box, dt)) list_.rebuild(particles_, box_);
+  if constexpr (kFriction) {  // the first half-kick's friction work, booked ahead
+    friction_work_ += pending_friction_work_;
+    pending_friction_work_ = 0.0;
+  }
+  if (kick_and_drift(particles_, half, list_, box, dt)) list_.rebuild(particles_, box_);
   ++step_;
   compute_forces();
   Particles& p = particles_;
-  if (heating_) {  // the second half-kick inside the heating's pass (heating.hpp)
-    heating_work_ += heating_->apply(p, step_, [&](std::size_t begin, std::size_t end) {
-      half_kick<kFriction>(p, half, begin, end);
-    });
+  const SecondHalfKick<kFriction> kick{p, half};
+  constexpr std::size_t kSums = SecondHalfKick<kFriction>::kSums;
+  if (heating_) {  // the second half-kick inside the heating's pass
+    const auto pass = heating_->apply<kSums>(p, step_, kick);
+    heating_work_ += pass.energy_added;
+    if constexpr (kFriction) book_friction_work(pass.extra, pass.mean_removed);
+  } else if constexpr (kFriction) {
+    const auto sums = deterministic_range_sum<kSums>(
+        p.size(), [&](std::size_t begin, std::size_t end, std::array<double, kSums>& acc) {
+          for (std::size_t c = begin; c < end; c += kChunk) {
+            kick.before(c, std::min(end, c + kChunk), acc.data());
+            kick.after(c, std::min(end, c + kChunk), acc.data());
+          }
+        });
+    book_friction_work(sums, {0.0, 0.0, 0.0});
   } else {
     const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static)
     for (std::size_t c = 0; c < chunks; ++c)
-      half_kick<kFriction>(p, half, c * kChunk, std::min(n, (c + 1) * kChunk));
+      half_kick(p, half, c * kChunk, std::min(n, (c + 1) * kChunk));
   }
+}
+
+// sums: the power before the second half-kick, after it, and the total friction force (above).
+// The next kick starts from the velocities after it less the mean removed, V: its power is
+// sums[1] - V.sum f^f (zero but for rounding, by Newton's third law).
+void Engine::book_friction_work(const std::array<double, 5>& sums,
+                                const std::array<double, 3>& mean_removed) {
+  const double h = 0.5 * physics_.dt;
+  friction_work_ -= h * sums[0];
+  pending_friction_work_ = -h * (sums[1] - (mean_removed[0] * sums[2] + mean_removed[1] * sums[3] +
+                                            mean_removed[2] * sums[4]));
+}
+
+double Engine::next_kick_friction_work() const {
+  const Particles& p = particles_;
+  const double h = 0.5 * physics_.dt;
+  const auto s = deterministic_range_sum<1>(
+      p.size(), [&](std::size_t begin, std::size_t end, std::array<double, 1>& acc) {
+        add_friction_power(p, h, begin, end, acc.data(), false);
+      });
+  return -h * s[0];
 }
 
 double Engine::kinetic_energy() const {
@@ -208,10 +290,7 @@ double Engine::potential_energy() const {
 }
 
 double Engine::friction_work() const {
-  const Particles& p = particles_;
-  const auto s = deterministic_sum<1>(
-      p.size(), [&](std::size_t i, std::array<double, 1>& a) { a[0] += p.friction_work[i]; });
-  return s[0] / static_cast<double>(p.size());
+  return friction_work_ / static_cast<double>(particles_.size());
 }
 
 std::vector<std::string> Engine::operations() const {

@@ -3,6 +3,7 @@
 // what the scene leaves out is never constructed, so it costs nothing on the hot path.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -74,15 +75,14 @@ class Engine {
   std::vector<std::string> operations() const;
   std::uint64_t random_draws() const { return heating_ ? heating_->draws() : 0; }
 
-  // Forces for the present state; the engine computes them itself at construction.
-  void compute_forces();
-
   // A saved engine: `particles` carry their forces, and the list is rebuilt from its reference
   // positions, so that stepping on is bitwise identical to never having stopped.
   struct Saved {
     Particles particles;
     std::int64_t step = 0;
     double heating_work_total = 0;
+    double friction_work_total = 0;
+    double pending_friction_work = 0;  // of the next step's first half-kick, booked ahead
     std::uint64_t random_draws = 0;
     std::vector<double> list_x, list_y, list_z;
   };
@@ -98,9 +98,15 @@ class Engine {
   std::optional<WhiteNoiseHeating> heating_;
   std::int64_t step_ = 0;
   double heating_work_ = 0.0;
+  double friction_work_ = 0.0;          // total, through the present state
+  double pending_friction_work_ = 0.0;  // the next first half-kick's, booked ahead
 
   template <bool kFriction>
   void advance();
+  void compute_forces();
+  void book_friction_work(const std::array<double, 5>& sums,
+                          const std::array<double, 3>& mean_removed);
+  double next_kick_friction_work() const;
   struct NoSetup {};
   Engine(NoSetup, Particles particles, Box box, Physics physics);
 };

@@ -7,7 +7,7 @@ namespace granular::md {
 WhiteNoiseHeating::WhiteNoiseHeating(double xi, double dt, std::uint64_t seed)
     : amplitude_(std::sqrt(12.0 * xi * xi * dt)), seed_(seed) {}
 
-double WhiteNoiseHeating::finish(Particles& p, const std::array<double, 5>& sums) {
+double WhiteNoiseHeating::finish(Particles& p, const double* sums, std::array<double, 3>& mean) {
   const std::size_t n = p.size();
   const double inv_n = 1.0 / static_cast<double>(n);
   const double mx = sums[1] * inv_n, my = sums[2] * inv_n, mz = sums[3] * inv_n;
@@ -18,6 +18,7 @@ double WhiteNoiseHeating::finish(Particles& p, const std::array<double, 5>& sums
     p.vz[i] -= mz;
   }
   draws_ += 3 * n;
+  mean = {mx, my, mz};
   const double after = 0.5 * (sums[4] - static_cast<double>(n) * (mx * mx + my * my + mz * mz));
   return after - 0.5 * sums[0];
 }

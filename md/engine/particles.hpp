@@ -18,7 +18,6 @@ struct Particles {
   // The friction part of f, only to book its work (the kicks use the double total f): float is
   // ample for that and saves 12 bytes per particle. Empty unless friction is on.
   std::vector<float> ffx, ffy, ffz;
-  std::vector<double> friction_work;  // energy removed by friction from this particle so far
 
   explicit Particles(std::size_t n = 0) { resize(n); }
 
@@ -42,7 +41,7 @@ struct Particles {
 
   // Every per-particle array in use (friction forces only when allocated).
   std::vector<std::vector<double>*> real_arrays() {
-    return {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz, &friction_work};
+    return {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz};
   }
   std::vector<std::vector<float>*> friction_arrays() {
     if (!has_friction_forces()) return {};

@@ -50,7 +50,7 @@ bool same_bits(const md::Particles& a, const md::Particles& b) {
     return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * 8) == 0;
   };
   return eq(a.x, b.x) && eq(a.y, b.y) && eq(a.z, b.z) && eq(a.vx, b.vx) && eq(a.vy, b.vy) &&
-         eq(a.vz, b.vz) && eq(a.friction_work, b.friction_work) && a.tag == b.tag;
+         eq(a.vz, b.vz) && a.tag == b.tag;
 }
 
 std::string run_to_end(const scene::Scene& s, const std::string& dir, int threads) {
@@ -92,6 +92,7 @@ TEST(Reproducibility, ResumeFromACheckpointIsBitwiseIdentical) {
   EXPECT_TRUE(resumed.run(nullptr).complete);
   EXPECT_EQ(resumed.engine().step_count(), straight.engine().step_count());
   EXPECT_TRUE(same_bits(resumed.engine().particles(), straight.engine().particles()));
+  EXPECT_EQ(resumed.engine().friction_work(), straight.engine().friction_work());
   resumed.write_outputs();
   const std::string straight_dir = fresh_dir("straight_out");
   for (const auto& o : straight.observers()) o->write(straight_dir);
