@@ -163,6 +163,7 @@ TEST(PairKernel, ForcesAreBitwiseTheSameOnOneTwoAndThreeThreads) {
             300);
 }
 
+#if GRANULAR_AVX512_PAIRS
 namespace {
 
 // Forces of every row by one form of the rows, in three row ranges in turn (as slabs
@@ -221,6 +222,7 @@ long expect_vector_rows_give_the_scalar_bits(md::Particles p, const md::Box& box
 }
 
 }  // namespace
+#endif
 
 // The AVX-512 rows (pair_rows_avx512.hpp) must give the scalar rows' bits: both the golden
 // trajectories and builds without AVX-512 rest on it. A dense fluid (rows longer than a vector,
