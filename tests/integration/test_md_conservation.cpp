@@ -97,12 +97,12 @@ TEST(Friction, NeverAddsEnergy) {
 }
 
 // E(t) - E(0) = W_heating - W_friction. The heating work is exact (kinetic energy added by the
-// kicks and the mean removal), and friction's work is booked exactly in each kick
-// (engine.cpp, half_kick), so the residual is the conservative integration error of velocity
-// Verlet, O(dt^2): measured 4.8e-4 at dt = 0.0005 and 1.2e-4 at dt = 0.00025 over t = 20 with
-// W_friction = 2.8 (N = 2000, phi = 0.1, mu = 0.1, xi = 0.25). Bound: 1e-3 W_friction at
-// dt = 0.0005, and at least 3x smaller at dt/2 (second order). Booking the power at the half-step
-// velocity instead (a first-order error) gave 5e-3 and 2.3e-3, and fails both.
+// kicks and the mean removal), and friction's work is booked exactly for each kick
+// (engine.cpp, add_friction_power), so the residual is the conservative integration error of
+// velocity Verlet, O(dt^2): measured -3.3e-4 at dt = 0.0005 and -8.2e-5 at dt = 0.00025 over
+// t = 10 with W_friction = 1.8 (N = 2000, phi = 0.1, mu = 0.1, xi = 0.25). Bound: 1e-3
+// W_friction at dt = 0.0005, and at least 3x smaller at dt/2 (second order). Booking the power
+// at the half-step velocity instead (a first-order error) gave 5e-3 and 2.3e-3, and fails both.
 TEST(EnergyBalance, ClosesToSecondOrderInDt) {
   md::Box box;
   const md::Particles start = fixtures::relaxed_fluid(2000, 0.10, 1.0, 1.0, 17, box);
@@ -118,4 +118,24 @@ TEST(EnergyBalance, ClosesToSecondOrderInDt) {
     EXPECT_GT(engine.friction_work(), 0.5);
   }
   EXPECT_LT(std::abs(residual[1]), std::abs(residual[0]) / 3.0);
+}
+
+// The first kick's friction work is booked ahead, when the engine is built, and each later one
+// in the pass of the kick before it (engine.cpp). After one step the residual is one step's
+// integration error: measured 2.7e-7 (per particle) against a step's friction work of 2.2e-4
+// (the same set-up, dt = 0.0005). Leaving out one half-kick's work would leave half of that,
+// 1e-4; the bound 1% of a step's work lies between, 40x above the measured residual.
+TEST(EnergyBalance, HoldsFromTheFirstStep) {
+  md::Box box;
+  const md::Particles start = fixtures::relaxed_fluid(2000, 0.10, 1.0, 1.0, 17, box);
+  for (const std::int64_t steps : {1, 2, 10}) {
+    md::Engine engine(start, box, physics_with(0.1, 0.25, 0.0005));
+    const double E0 = fixtures::total_energy(engine);
+    engine.run_steps(steps);
+    const double residual =
+        fixtures::total_energy(engine) - E0 - (engine.heating_work() - engine.friction_work());
+    const double per_step = engine.friction_work() / static_cast<double>(steps);
+    EXPECT_GT(per_step, 1e-5) << "too little friction to test anything";
+    EXPECT_LT(std::abs(residual), 1e-2 * per_step) << steps << " steps";
+  }
 }
