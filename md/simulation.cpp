@@ -102,6 +102,11 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   std::istringstream in(io::read_file(path));
   char magic[8];
   in.read(magic, 8);
+  if (in && std::equal(magic, magic + 7, kCheckpointMagic) && magic[7] != kCheckpointMagic[7])
+    throw io::IoError(fmt::format(
+        "'{}' is a granular checkpoint of format {}; this build reads format {} only: run the "
+        "scene again from the start",
+        path, magic[7], kCheckpointMagic[7]));
   if (!in || !std::equal(magic, magic + 8, kCheckpointMagic))
     throw io::IoError(fmt::format("'{}' is not a granular checkpoint", path));
   Engine::Saved saved;

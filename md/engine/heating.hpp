@@ -16,7 +16,10 @@ namespace granular::md {
 
 class WhiteNoiseHeating {
  public:
-  static constexpr std::size_t kHookChunk = 256;  // a multiple of kPhiloxLanes
+  // Particles per call of the pass's hooks; a multiple of the Philox batch, so that each
+  // particle's lane in the sums is the same as with one batch per call.
+  static constexpr std::size_t kHookChunk = 256;
+  static_assert(kHookChunk % kPhiloxLanes == 0);
 
   WhiteNoiseHeating(double xi, double dt, std::uint64_t seed);
 
