@@ -4,25 +4,20 @@
 
 #include <immintrin.h>
 
+#include "avx512_lanes.hpp"
+
 #include <algorithm>
 #include <cmath>
 
 namespace granular::md {
 namespace {
 
-// GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on _mm512_roundscale_pd and masked
-// gathers (GCC PR 105593, fixed in GCC 13); the warning is about the header's dummy operands.
+// GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on masked loads and gathers (GCC PR
+// 105593, fixed in GCC 13); the warning is about the header's dummy operands.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
 constexpr std::uint32_t kChunk = 128;  // list entries per pass of the vector stage
-
-// Box::minimum_image on eight lanes, with the scalar form's operations: d - L nearbyint(d / L).
-inline __m512d minimum_image(__m512d d, __m512d L, __m512d inv_L) {
-  const __m512d images =
-      _mm512_roundscale_pd(_mm512_mul_pd(d, inv_L), _MM_FROUND_CUR_DIRECTION | _MM_FROUND_NO_EXC);
-  return _mm512_fnmadd_pd(L, images, d);
-}
 
 // The pairs of one chunk that lie inside the shell, in list order, with what the scatter needs:
 // without friction the pair's |F^n|/r and separation (the scalar loop fuses their products into
@@ -92,9 +87,9 @@ inline bool select_shell_pairs(const PairArrays& a, std::size_t n, const std::in
     } else {
       xi = gather(a.x, i), yi = gather(a.y, i), zi = gather(a.z, i);
     }
-    const __m512d dx = minimum_image(_mm512_sub_pd(xi, gather(a.x, j)), L, inv_L);
-    const __m512d dy = minimum_image(_mm512_sub_pd(yi, gather(a.y, j)), L, inv_L);
-    const __m512d dz = minimum_image(_mm512_sub_pd(zi, gather(a.z, j)), L, inv_L);
+    const __m512d dx = minimum_image_lanes(_mm512_sub_pd(xi, gather(a.x, j)), L, inv_L);
+    const __m512d dy = minimum_image_lanes(_mm512_sub_pd(yi, gather(a.y, j)), L, inv_L);
+    const __m512d dz = minimum_image_lanes(_mm512_sub_pd(zi, gather(a.z, j)), L, inv_L);
     // dy^2 first, then dx^2 and dz^2 fused in: the order GCC gives the scalar loop's
     // dx * dx + dy * dy + dz * dz, so that both paths give the same bits.
     const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)));

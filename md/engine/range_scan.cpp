@@ -4,6 +4,8 @@
 
 #if defined(__AVX512F__) && defined(__AVX512VL__)
 #include <immintrin.h>
+
+#include "avx512_lanes.hpp"
 #define GRANULAR_AVX512_SCAN 1
 #else
 #define GRANULAR_AVX512_SCAN 0
@@ -29,17 +31,10 @@ namespace {
 }
 
 #if GRANULAR_AVX512_SCAN
-// GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on _mm512_roundscale_pd and masked
-// loads (GCC PR 105593, fixed in GCC 13); the warning is about the header's dummy operands.
+// GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on masked loads and gathers (GCC PR
+// 105593, fixed in GCC 13); the warning is about the header's dummy operands.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// Box::minimum_image on eight lanes: d - L nearbyint(d / L).
-inline __m512d minimum_image(__m512d d, __m512d L, __m512d inv_L) {
-  const __m512d images =
-      _mm512_roundscale_pd(_mm512_mul_pd(d, inv_L), _MM_FROUND_CUR_DIRECTION | _MM_FROUND_NO_EXC);
-  return _mm512_fnmadd_pd(images, L, d);
-}
-
 std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_t begin,
                           std::uint32_t end, std::int32_t* out) {
   const __m512d L = _mm512_set1_pd(in.box.L), inv_L = _mm512_set1_pd(in.box.inv_L);
@@ -65,9 +60,9 @@ std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_
       yj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.y, 8);
       zj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.z, 8);
     }
-    const __m512d dx = minimum_image(_mm512_sub_pd(xi, xj), L, inv_L);
-    const __m512d dy = minimum_image(_mm512_sub_pd(yi, yj), L, inv_L);
-    const __m512d dz = minimum_image(_mm512_sub_pd(zi, zj), L, inv_L);
+    const __m512d dx = minimum_image_lanes(_mm512_sub_pd(xi, xj), L, inv_L);
+    const __m512d dy = minimum_image_lanes(_mm512_sub_pd(yi, yj), L, inv_L);
+    const __m512d dz = minimum_image_lanes(_mm512_sub_pd(zi, zj), L, inv_L);
     const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)));
     // Each pair once, in the row of its lower index.
     const __mmask8 near =
