@@ -113,9 +113,10 @@ static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end
 // velocity Verlet alone. Both half-kicks that use one force are booked in the pass of the second
 // (the next step's first kick starts from the velocities that pass leaves, less the mean it
 // removes), so the first kick streams no friction data: sums[0] += sum f^f.(v + h f/2) over
-// [begin, end) at the present velocities, and with `totals` also sums[1..3] += sum f^f.
+// [begin, end) at the present velocities, and with kTotals also sums[1..3] += sum f^f.
+template <bool kTotals>
 static void add_friction_power(const Particles& p, double h, std::size_t begin, std::size_t end,
-                               double* sums, bool totals) {
+                               double* sums) {
   const double* __restrict vx = p.vx.data();
   const double* __restrict vy = p.vy.data();
   const double* __restrict vz = p.vz.data();
@@ -131,10 +132,10 @@ static void add_friction_power(const Particles& p, double h, std::size_t begin, 
     const double mx = vx[i] + 0.5 * h * fx[i], my = vy[i] + 0.5 * h * fy[i],
                  mz = vz[i] + 0.5 * h * fz[i];
     power += ffx[i] * mx + ffy[i] * my + ffz[i] * mz;
-    sx += ffx[i], sy += ffy[i], sz += ffz[i];
+    if constexpr (kTotals) sx += ffx[i], sy += ffy[i], sz += ffz[i];
   }
   sums[0] += power;
-  if (totals) sums[1] += sx, sums[2] += sy, sums[3] += sz;
+  if constexpr (kTotals) sums[1] += sx, sums[2] += sy, sums[3] += sz;
 }
 
 namespace {
@@ -149,11 +150,11 @@ struct SecondHalfKick {
   Particles& p;
   double h;
   void before(std::size_t begin, std::size_t end, double* sums) const {
-    if constexpr (kFriction) add_friction_power(p, h, begin, end, sums, false);
+    if constexpr (kFriction) add_friction_power<false>(p, h, begin, end, sums);
     half_kick(p, h, begin, end);
   }
   void after(std::size_t begin, std::size_t end, double* sums) const {
-    if constexpr (kFriction) add_friction_power(p, h, begin, end, sums + 1, true);
+    if constexpr (kFriction) add_friction_power<true>(p, h, begin, end, sums + 1);
   }
 };
 
@@ -272,7 +273,7 @@ double Engine::next_kick_friction_work() const {
   const double h = 0.5 * physics_.dt;
   const auto s = deterministic_range_sum<1>(
       p.size(), [&](std::size_t begin, std::size_t end, std::array<double, 1>& acc) {
-        add_friction_power(p, h, begin, end, acc.data(), false);
+        add_friction_power<false>(p, h, begin, end, acc.data());
       });
   return -h * s[0];
 }

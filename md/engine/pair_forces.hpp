@@ -144,6 +144,47 @@ inline void wait_until_done(const std::atomic<int>& flag) {
   }
 }
 
+// Runs slabs [first, last), one thread's run, each once, calling run(s): in an order that
+// puts every slab after the earlier-phase slabs of the run that it shares particles with.
+//
+// First the slabs near the ends of the run that a neighbouring thread's slabs may wait for:
+// the phase-0 slabs within two of an end, then the phase-1 slabs within one. Their phase-0
+// neighbours are then done, by this thread or the neighbour, and phase-0 slabs wait for
+// nothing, so none of these waits long and none waits on a thread's sweep. Swept last, as they
+// were, they held the neighbour up at the end of the call: with two threads at phi = 0.40 the
+// second thread waited a quarter of its time there. Measured against the plain sweeps: +4%
+// (phi = 0.40, conservative, 2T), +2.5% (phi = 0.10), the same with friction.
+//
+// Then one sweep over the rest (phase by phase, a thread swept its particles three times per
+// call, from memory at N = 350000). Upward: 0, 1, 3, 2, 4, 6, 5, ... (a phase-2 slab right
+// after the phase-0 slab that follows it); downward, whole triples (3m, 3m+1, 3m+2) from the
+// top. Neighbouring threads run in opposite directions, so that their sweeps start, or finish,
+// at their common boundary together: with all threads upward, the second thread's first slab
+// waited for the first thread's last one, and two threads ran as one.
+template <class Run>
+void run_in_turn(std::size_t first, std::size_t last, bool upward, Run&& run) {
+  auto from_end = [&](std::size_t k) { return std::min(k - first, last - 1 - k); };
+  auto early = [&](std::size_t k) {
+    return (k % 3 == 0 && from_end(k) <= 2) || (k % 3 == 1 && from_end(k) <= 1);
+  };
+  for (std::size_t phase : {0, 1})
+    for (std::size_t k = first; k < last; ++k)
+      if (k % 3 == phase && early(k)) run(k);
+  auto sweep = [&](std::size_t k) {
+    if (!early(k)) run(k);
+  };
+  if (upward) {
+    for (std::size_t k = first; k <= last; ++k) {
+      if (k < last && k % 3 != 2) sweep(k);
+      if (k > first && (k - 1) % 3 == 2) sweep(k - 1);
+    }
+  } else if (last > first) {
+    for (std::size_t triple = (last - 1) / 3 + 1; triple-- > first / 3;)
+      for (std::size_t k = std::max(first, 3 * triple); k < std::min(last, 3 * triple + 3); ++k)
+        sweep(k);
+  }
+}
+
 template <class Law>
 CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Box& box,
                                 const ShellPotential& shell, const Law& law) {
@@ -185,43 +226,7 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
       overlap = rows(slab[s], slab[s + 1]) || overlap;
       done[s].store(1, std::memory_order_release);
     };
-    // Each thread sweeps its slabs once (phase by phase, it swept its particles three times per
-    // call, from memory at N = 350000), in an order that puts every slab after the earlier-phase
-    // slabs it shares particles with. Upward: 0, 1, 3, 2, 4, 6, 5, ... (a phase-2 slab right
-    // after the phase-0 slab that follows it); downward, whole triples (3m, 3m+1, 3m+2) from the
-    // top. Neighbouring threads run in opposite directions, so that they start, or finish, at
-    // their common boundary together: with all threads upward, the second thread's first slab
-    // waited for the first thread's last one, and two threads ran as one. The first thread runs
-    // upward, so that slab 0, which the last two slabs wait for across the periodic boundary,
-    // comes first (a single thread downward would wait for itself).
-    // First the slabs near the ends of the run that a neighbouring thread's slabs may wait for:
-    // its phase-0 slabs within two of an end, then its phase-1 slabs within one (their
-    // phase-0 neighbours are then done, by this thread or the neighbour, and phase-0 slabs
-    // wait for nothing, so none of these waits long and none waits on a thread's sweep). Swept
-    // last, as before, they held the neighbour up at the end of the call: with two threads at
-    // phi = 0.40 the second thread waited a quarter of its time there. Measured against the
-    // plain sweeps: +4% (phi = 0.40, conservative, 2T), +2.5% (phi = 0.10), the same with
-    // friction.
-    auto from_end = [&](std::size_t k) { return std::min(k - first, last - 1 - k); };
-    auto early = [&](std::size_t k) {
-      return (k % 3 == 0 && from_end(k) <= 2) || (k % 3 == 1 && from_end(k) <= 1);
-    };
-    for (std::size_t phase : {0, 1})
-      for (std::size_t k = first; k < last; ++k)
-        if (k % 3 == phase && early(k)) run(k);
-    auto sweep = [&](std::size_t k) {  // the rest, in the sweeps' order
-      if (!early(k)) run(k);
-    };
-    if (t % 2 == 0) {
-      for (std::size_t k = first; k <= last; ++k) {
-        if (k < last && k % 3 != 2) sweep(k);
-        if (k > first && (k - 1) % 3 == 2) sweep(k - 1);
-      }
-    } else if (last > first) {
-      for (std::size_t triple = (last - 1) / 3 + 1; triple-- > first / 3;)
-        for (std::size_t k = std::max(first, 3 * triple); k < std::min(last, 3 * triple + 3); ++k)
-          sweep(k);
-    }
+    run_in_turn(first, last, /*upward=*/t % 2 == 0, run);  // neighbours in opposite directions
   }
   CoreOverlap result;
   if (overlap) {  // rare: find the worst pair serially, for the error message
