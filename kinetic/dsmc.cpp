@@ -38,15 +38,14 @@ struct VdfHistogram {
   double counted = 0;
 };
 
-// The moments of the gas relative to `mean`, which is subtracted from every velocity, each
-// molecule averaged over its pending noise (noisy_moments). In eight-lane sums: the polynomials
-// are most of a sample's arithmetic.
+// The moments of the gas relative to `mean`, each molecule averaged over its pending noise
+// (noisy_moments). In eight-lane sums: the polynomials are most of a sample's arithmetic.
 VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec& mean,
                                            double per_step, std::int64_t step) {
   double v2 = 0, v4 = 0, v6 = 0, v8 = 0;
   const std::size_t N = gas.size();
-  // Read-only, and the mean removed in a loop of its own: the stores of the shifted components,
-  // mixed with loads of the records, stalled on forwarding and cost as much as the arithmetic.
+  // Read-only: the stores of shifted components, mixed with loads of the records, stalled on
+  // forwarding and cost as much as the arithmetic.
 #pragma omp simd reduction(+ : v2, v4, v6, v8)
   for (std::size_t i = 0; i < N; ++i) {
     const Molecule& u = gas[i];
@@ -55,15 +54,20 @@ VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec
     const NoisyMoments m = noisy_moments(w2, per_step * static_cast<double>(step - u.noise_step));
     v2 += m.m2, v4 += m.m4, v6 += m.m6, v8 += m.m8;
   }
-  for (Molecule& u : gas)
-    for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
+  // The stored velocities are re-centred only once the mean has drifted by 1% of the thermal
+  // speed: collisions see velocity differences only, and the moments are taken relative to the
+  // mean in any case, so a drift costs nothing until it would cost precision. Re-centring at
+  // every sample was a store pass over the gas, 4% of a run.
+  if (norm2(mean) > 1e-4 * v2 / static_cast<double>(N))
+    for (Molecule& u : gas)
+      for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
   VelocityMoments m;
   m.n = static_cast<double>(N), m.v2 = v2, m.v4 = v4, m.v6 = v6, m.v8 = v8;
   return m;
 }
 
-// A sample: the velocities summed, then the mean removed (the noise's mean kick, exactly) and the
-// moments relative to it taken.
+// A sample: the velocities summed, and the moments relative to their mean taken (the noise's mean
+// kick removed, exactly).
 //
 // The white noise pending on a molecule since it was last brought up to date is a Gaussian of
 // known variance s per component. Where no VDF is asked for, it stays pending and the molecule
@@ -86,14 +90,26 @@ VelocityMoments take_sample(Gas& gas, std::int64_t step, bool lazy_noise, Batche
         gas.widths.catch_up(gas.m[i], step, &z[3 * (i - begin)], 1);
     }
   }
-  double sx = 0, sy = 0, sz = 0, sxx = 0, syy = 0, szz = 0;
-#pragma omp simd reduction(+ : sx, sy, sz, sxx, syy, szz)
-  for (std::size_t i = 0; i < N; ++i) {
-    const Molecule& u = gas.m[i];
-    sx += u.v[0], sy += u.v[1], sz += u.v[2];
-    sxx += u.v[0] * u.v[0], syy += u.v[1] * u.v[1], szz += u.v[2] * u.v[2];
-  }
-  const Vec sum = {sx, sy, sz}, sum2 = {sxx, syy, szz};
+  // Four sets of sums, molecule i into set i % 4: GCC does not vectorise these reductions over
+  // the records, and one set's chains of dependent additions had made this pass as slow as the
+  // moments' polynomials.
+  constexpr std::size_t kSets = 4;
+  std::array<Vec, kSets> sums{}, squares{};
+  std::size_t i = 0;
+  for (; i + kSets <= N; i += kSets)
+    for (std::size_t k = 0; k < kSets; ++k)
+      for (int a = 0; a < 3; ++a) {
+        const double c = gas.m[i + k].v[a];
+        sums[k][a] += c, squares[k][a] += c * c;
+      }
+  for (; i < N; ++i)
+    for (int a = 0; a < 3; ++a) {
+      const double c = gas.m[i].v[a];
+      sums[0][a] += c, squares[0][a] += c * c;
+    }
+  Vec sum = {0, 0, 0}, sum2 = {0, 0, 0};
+  for (std::size_t k = 0; k < kSets; ++k)
+    for (int a = 0; a < 3; ++a) sum[a] += sums[k][a], sum2[a] += squares[k][a];
   for (int a = 0; a < 3; ++a) mean[a] = sum[a] / static_cast<double>(N);
   if (!vdf)
     return moments_with_pending_noise(gas.m, mean, lazy_noise ? gas.widths.per_step : 0.0, step);
@@ -112,8 +128,7 @@ VelocityMoments take_sample(Gas& gas, std::int64_t step, bool lazy_noise, Batche
       if (k >= 0 && k < VdfHistogram::kBins) ++hits[a][static_cast<std::size_t>(k)];
     }
   };
-  std::size_t i = 0;
-  for (; i + 1 < N; i += 2) measure(gas.m[i], even), measure(gas.m[i + 1], odd);
+  for (i = 0; i + 1 < N; i += 2) measure(gas.m[i], even), measure(gas.m[i + 1], odd);
   if (i < N) measure(gas.m[i], even);
   for (const auto& component : hits)
     for (std::size_t k = 0; k < component.size(); ++k)
@@ -213,17 +228,22 @@ StepCollisions collide_chunk(Gas& gas, const CandidateChunk& chunk, std::int64_t
   return out;
 }
 
+struct StepTotals {
+  double lost = 0;  // chunk by chunk, in order
+  std::int64_t accepted = 0;
+};
+
 template <class Rule>
-StepCollisions collide_candidates(Gas& gas, std::int64_t candidates, std::int64_t step,
-                                  bool lazy_noise, const Rule& rule, AcceptanceBound& bound,
-                                  BatchedRng& rng, BatchedRng& noise_rng, CandidateChunk& chunk) {
-  StepCollisions out;
+StepTotals collide_candidates(Gas& gas, std::int64_t candidates, std::int64_t step, bool lazy_noise,
+                              const Rule& rule, AcceptanceBound& bound, BatchedRng& rng,
+                              BatchedRng& noise_rng, CandidateChunk& chunk) {
+  StepTotals out;
   for (std::int64_t done = 0; done < candidates;) {
     const auto count =
         static_cast<std::size_t>(std::min<std::int64_t>(CandidateChunk::kSize, candidates - done));
     chunk.draw(count, gas.m.size(), lazy_noise, rng, noise_rng);
     const StepCollisions part = collide_chunk(gas, chunk, step, lazy_noise, rule, bound, rng);
-    out.lost += part.lost;
+    out.lost += part.lost();
     out.accepted += part.accepted;
     done += static_cast<std::int64_t>(count);
   }

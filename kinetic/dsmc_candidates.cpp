@@ -158,10 +158,19 @@ __m512d collide_lanes(double e, __mmask8 accepted, Records& a, Records& b, __m51
 StepCollisions collide_ihs_avx512(std::vector<Molecule>& gas, const CandidateChunk& chunk,
                                   std::int64_t step, bool lazy_noise, const NoiseWidths& widths,
                                   double e, AcceptanceBound& bound, BatchedRng& rng) {
-  constexpr std::size_t kLanes = 8, kAhead = 16;
+  constexpr std::size_t kLanes = StepCollisions::kLanes, kAhead = 16;
   const auto collide = ihs_collider(e, rng);
   StepCollisions out;
   const __m512i step_lanes = _mm512_set1_epi64(step);
+  // Lane l holds the losses of candidates l, l + 8, ... (StepCollisions); the scalar fallback
+  // adds to out.lost_lanes, so the register is written back around it.
+  __m512d lost = _mm512_setzero_pd();
+  auto scalar_group = [&](std::size_t first) {
+    _mm512_store_pd(out.lost_lanes.data(), lost);
+    candidate_loop(gas, chunk, first, first + kLanes, step, lazy_noise, widths, bound, out,
+                   collide);
+    lost = _mm512_load_pd(out.lost_lanes.data());
+  };
   std::size_t c = 0;
   for (; c + kLanes <= chunk.count; c += kLanes) {
     for (std::size_t k = c + kAhead; k < std::min(c + kAhead + kLanes, chunk.count); ++k)
@@ -172,7 +181,7 @@ StepCollisions collide_ihs_avx512(std::vector<Molecule>& gas, const CandidateChu
         _mm256_load_si256(reinterpret_cast<const __m256i*>(&chunk.second[c])), 1);
     const __m512i conflicts = _mm512_conflict_epi32(indices);
     if (_mm512_test_epi32_mask(conflicts, conflicts)) {
-      candidate_loop(gas, chunk, c, c + kLanes, step, lazy_noise, widths, bound, out, collide);
+      scalar_group(c);
       continue;
     }
     Records a = load_records(gas, &chunk.first[c]), b = load_records(gas, &chunk.second[c]);
@@ -185,24 +194,23 @@ StepCollisions collide_ihs_avx512(std::vector<Molecule>& gas, const CandidateChu
     const __m512d g2 = lanes_norm2(gx, gy, gz);
     const __m512d g_max = _mm512_set1_pd(bound.g_max);
     if (_mm512_cmp_pd_mask(g2, _mm512_mul_pd(g_max, g_max), _CMP_GT_OQ)) {
-      candidate_loop(gas, chunk, c, c + kLanes, step, lazy_noise, widths, bound, out, collide);
+      scalar_group(c);
       continue;
     }
     const __m512d threshold = _mm512_mul_pd(_mm512_loadu_pd(&chunk.acceptance[c]), g_max);
     const __mmask8 accepted =
         _mm512_cmp_pd_mask(_mm512_mul_pd(threshold, threshold), g2, _CMP_LT_OQ);
     if (accepted) {
-      alignas(64) double lost[kLanes];
-      _mm512_store_pd(lost, _mm512_maskz_mov_pd(
-                                accepted, collide_lanes(e, accepted, a, b, gx, gy, gz, g2, rng)));
-      // In candidate order, as the scalar loop sums, with no branch: a rejected lane adds +0,
-      // which leaves the sum's bits as they are (the sum starts at +0, so it is never -0).
-      for (std::size_t l = 0; l < kLanes; ++l) out.lost += lost[l];
+      // A rejected lane adds +0, which leaves its sum's bits as they are (a lane starts at +0,
+      // so it is never -0): the scalar loop's sums.
+      lost = _mm512_add_pd(lost, _mm512_maskz_mov_pd(accepted, collide_lanes(e, accepted, a, b, gx,
+                                                                             gy, gz, g2, rng)));
       out.accepted += __builtin_popcount(accepted);
     }
     store_records(gas, &chunk.first[c], a);
     store_records(gas, &chunk.second[c], b);
   }
+  _mm512_store_pd(out.lost_lanes.data(), lost);
   candidate_loop(gas, chunk, c, chunk.count, step, lazy_noise, widths, bound, out, collide);
   return out;
 }

@@ -67,9 +67,20 @@ struct CandidateChunk {
             BatchedRng& noise_rng);
 };
 
+// The kinetic energy lost is summed in eight lanes, candidate c of a chunk into lane c % 8, and
+// the lanes are added in order at the end: the vector kernel then adds one register per group
+// of eight candidates, not a serial chain of eight scalar additions, and both kernels still give
+// the same bits.
 struct StepCollisions {
-  double lost = 0;  // kinetic energy, summed in candidate order
+  static constexpr std::size_t kLanes = 8;  // CandidateChunk::kSize is a multiple of it
+  alignas(64) std::array<double, kLanes> lost_lanes{};
   std::int64_t accepted = 0;
+
+  double lost() const {
+    double sum = 0;
+    for (double l : lost_lanes) sum += l;
+    return sum;
+  }
 };
 
 // The acceptance bound, raised whenever a faster pair appears.
@@ -110,7 +121,7 @@ void candidate_loop(std::vector<Molecule>& gas, const CandidateChunk& chunk, std
     if (g2 > bound.g_max * bound.g_max) bound.g_max = std::sqrt(g2), ++bound.updates;
     const double threshold = chunk.acceptance[c] * bound.g_max;
     if (threshold * threshold < g2) {
-      out.lost += collide(a.v, b.v, g, g2);
+      out.lost_lanes[c % StepCollisions::kLanes] += collide(a.v, b.v, g, g2);
       ++out.accepted;
     }
   }

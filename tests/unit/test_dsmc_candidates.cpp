@@ -16,7 +16,10 @@ namespace {
 struct Trial {
   std::vector<Molecule> gas;
   AcceptanceBound bound;
-  StepCollisions total;
+  struct {
+    double lost = 0;
+    std::int64_t accepted = 0;
+  } total;
 };
 
 // `steps` steps of `per_step` candidates on N Maxwellian molecules, white noise lazy or not.
@@ -33,7 +36,7 @@ Trial run(CandidateKernel kernel, std::size_t N, double g_max, bool lazy, int st
     chunk.draw(per_step, N, lazy, rng, noise);
     const StepCollisions s =
         collide_ihs_chunk(t.gas, chunk, step, lazy, widths, 0.7, t.bound, rng, kernel);
-    t.total.lost += s.lost;
+    t.total.lost += s.lost();
     t.total.accepted += s.accepted;
   }
   return t;
