@@ -27,9 +27,8 @@ kinetic::DsmcParams params_of(const scene::Scene& s) {
   p.restitution =
       spec.restitution.value_or(s.friction ? std::sqrt(1.0 - std::min(1.0, s.friction->mu)) : 1.0);
   p.xi = s.heating ? s.heating->xi : 0.0;
-  p.heating = !s.heating          ? kinetic::DsmcHeating::kNone
-              : spec.fixed_energy ? kinetic::DsmcHeating::kWhiteNoiseFixedEnergy
-                                  : kinetic::DsmcHeating::kWhiteNoise;
+  p.heating = s.heating ? kinetic::DsmcHeating::kWhiteNoise : kinetic::DsmcHeating::kNone;
+  p.kicks = {spec.uniform_kicks, spec.fixed_energy};
   p.temperature = s.init.temperature > 0 ? s.init.temperature : 1.0;
   p.dt = spec.dt;
   p.sample_every = spec.sample_every;

@@ -38,12 +38,14 @@ struct VdfHistogram {
   double counted = 0;
 };
 
-// The moments of the gas relative to `mean`, each molecule averaged over its pending noise
-// (noisy_moments). In eight-lane sums: the polynomials are most of a sample's arithmetic.
+// The moments of the gas relative to `mean`, each molecule averaged over its pending noise of
+// variance per_step (step - noise_step + offset) per component (noisy_moments). In eight-lane
+// sums: the polynomials are most of a sample's arithmetic.
 VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec& mean,
-                                           double per_step, std::int64_t step) {
+                                           double per_step, std::int64_t step, double offset) {
   double v2 = 0, v4 = 0, v6 = 0, v8 = 0;
   const std::size_t N = gas.size();
+  const double clock = static_cast<double>(step) + offset;
   // Read-only: the stores of shifted components, mixed with loads of the records, stalled on
   // forwarding and cost as much as the arithmetic.
 #pragma omp simd reduction(+ : v2, v4, v6, v8)
@@ -51,7 +53,8 @@ VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec
     const Molecule& u = gas[i];
     const double wx = u.v[0] - mean[0], wy = u.v[1] - mean[1], wz = u.v[2] - mean[2];
     const double w2 = wx * wx + wy * wy + wz * wz;
-    const NoisyMoments m = noisy_moments(w2, per_step * static_cast<double>(step - u.noise_step));
+    const NoisyMoments m =
+        noisy_moments(w2, per_step * (clock - static_cast<double>(u.noise_step)));
     v2 += m.m2, v4 += m.m4, v6 += m.m6, v8 += m.m8;
   }
   // The stored velocities are re-centred only once the mean has drifted by 1% of the thermal
@@ -66,76 +69,83 @@ VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec
   return m;
 }
 
-// A sample: the velocities summed, and the moments relative to their mean taken (the noise's mean
-// kick removed, exactly).
-//
-// The white noise pending on a molecule since it was last brought up to date is a Gaussian of
-// known variance s per component. Where no VDF is asked for, it stays pending and the molecule
-// enters the moments averaged over it (noisy_moments): a Rao-Blackwellised
-// sample, unbiased and of smaller variance than one draw, with no normals to draw (three per
-// molecule made the sample a fifth of a run's time). It leaves out only the pending noise's share
-// of the mean, a relative O(s / (N T)) ~ 1e-7 in the moments. A VDF needs the velocities
-// themselves: then the noise is drawn and applied first (three normals per molecule, in bulk),
-// and s = 0. The VDF's scale uses T from the first pass's sums.
-VelocityMoments take_sample(Gas& gas, std::int64_t step, bool lazy_noise, BatchedRng& noise_rng,
-                            Vec& mean, VdfHistogram* vdf) {
-  const std::size_t N = gas.m.size();
-  if (lazy_noise && vdf) {
-    constexpr std::size_t kBatch = 256;
-    std::array<double, 3 * kBatch> z;
-    for (std::size_t begin = 0; begin < N; begin += kBatch) {
-      const std::size_t end = std::min(N, begin + kBatch);
-      noise_rng.normals(z.data(), 3 * (end - begin));
-      for (std::size_t i = begin; i < end; ++i)
-        gas.widths.catch_up(gas.m[i], step, &z[3 * (i - begin)], 1);
-    }
-  }
-  // Four sets of sums, molecule i into set i % 4: GCC does not vectorise these reductions over
-  // the records, and one set's chains of dependent additions had made this pass as slow as the
-  // moments' polynomials.
+// The mean velocity, in four sets of sums (molecule i into set i % 4): GCC does not vectorise
+// these reductions over the records, and one set's chains of dependent additions had made this
+// pass as slow as the moments' polynomials.
+Vec mean_velocity(const std::vector<Molecule>& gas) {
   constexpr std::size_t kSets = 4;
-  std::array<Vec, kSets> sums{}, squares{};
+  const std::size_t N = gas.size();
+  std::array<Vec, kSets> sums{};
   std::size_t i = 0;
   for (; i + kSets <= N; i += kSets)
     for (std::size_t k = 0; k < kSets; ++k)
-      for (int a = 0; a < 3; ++a) {
-        const double c = gas.m[i + k].v[a];
-        sums[k][a] += c, squares[k][a] += c * c;
-      }
+      for (int a = 0; a < 3; ++a) sums[k][a] += gas[i + k].v[a];
   for (; i < N; ++i)
-    for (int a = 0; a < 3; ++a) {
-      const double c = gas.m[i].v[a];
-      sums[0][a] += c, squares[0][a] += c * c;
-    }
-  Vec sum = {0, 0, 0}, sum2 = {0, 0, 0};
-  for (std::size_t k = 0; k < kSets; ++k)
-    for (int a = 0; a < 3; ++a) sum[a] += sums[k][a], sum2[a] += squares[k][a];
-  for (int a = 0; a < 3; ++a) mean[a] = sum[a] / static_cast<double>(N);
-  if (!vdf)
-    return moments_with_pending_noise(gas.m, mean, lazy_noise ? gas.widths.per_step : 0.0, step);
-  // Nothing is pending here. Two sets of sums, for even and odd molecules, halve the chains of
-  // dependent additions; one integer histogram per component keeps a run of hits on one bin from
-  // waiting on itself.
-  const double T = ((sum2[0] + sum2[1] + sum2[2]) / static_cast<double>(N) - norm2(mean)) / 3.0;
+    for (int a = 0; a < 3; ++a) sums[0][a] += gas[i].v[a];
+  Vec mean = {0, 0, 0};
+  for (int a = 0; a < 3; ++a)
+    mean[a] = (sums[0][a] + sums[1][a] + sums[2][a] + sums[3][a]) / static_cast<double>(N);
+  return mean;
+}
+
+// Adds to the VDF one draw of every molecule's velocity relative to `mean`, its pending noise of
+// variance per_step (step - noise_step + offset) drawn for the histogram alone: the draw is a
+// sample of the velocity's law at this time, and the molecule keeps its noise pending, so the
+// run does not depend on whether a VDF is taken. The bins' scale is sqrt(2 T).
+void add_to_vdf(const std::vector<Molecule>& gas, const Vec& mean, double per_step,
+                std::int64_t step, double offset, double T, BatchedRng& noise_rng,
+                VdfHistogram& vdf) {
+  const std::size_t N = gas.size();
   const double to_bin = VdfHistogram::kBins / (2 * VdfHistogram::kCMax * std::sqrt(2.0 * T));
-  VelocityMoments even, odd;
+  const double clock = static_cast<double>(step) + offset;
+  // One integer histogram per component keeps a run of hits on one bin from waiting on itself.
   std::array<std::array<std::int64_t, VdfHistogram::kBins>, 3> hits{};
-  auto measure = [&](Molecule& u, VelocityMoments& m) {
-    for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
-    m.add(u.v[0] * u.v[0] + u.v[1] * u.v[1] + u.v[2] * u.v[2]);
-    for (int a = 0; a < 3; ++a) {
-      const double k = u.v[a] * to_bin + VdfHistogram::kBins / 2.0;
-      if (k >= 0 && k < VdfHistogram::kBins) ++hits[a][static_cast<std::size_t>(k)];
+  constexpr std::size_t kBatch = 256;
+  std::array<double, 3 * kBatch> z;
+  for (std::size_t begin = 0; begin < N; begin += kBatch) {
+    const std::size_t end = std::min(N, begin + kBatch);
+    noise_rng.normals(z.data(), 3 * (end - begin));
+    for (std::size_t i = begin; i < end; ++i) {
+      const Molecule& u = gas[i];
+      const double width =
+          std::sqrt(per_step * std::max(0.0, clock - static_cast<double>(u.noise_step)));
+      for (int a = 0; a < 3; ++a) {
+        const double w =
+            u.v[a] - mean[a] + width * z[3 * (i - begin) + static_cast<std::size_t>(a)];
+        const double k = w * to_bin + VdfHistogram::kBins / 2.0;
+        if (k >= 0 && k < VdfHistogram::kBins) ++hits[a][static_cast<std::size_t>(k)];
+      }
     }
-  };
-  for (i = 0; i + 1 < N; i += 2) measure(gas.m[i], even), measure(gas.m[i + 1], odd);
-  if (i < N) measure(gas.m[i], even);
+  }
   for (const auto& component : hits)
     for (std::size_t k = 0; k < component.size(); ++k)
-      vdf->counts[k] += static_cast<double>(component[k]);
-  vdf->counted += 3.0 * static_cast<double>(N);
-  even.merge(odd);
-  return even;
+      vdf.counts[k] += static_cast<double>(component[k]);
+  vdf.counted += 3.0 * static_cast<double>(N);
+}
+
+// A sample: the mean velocity, and the moments relative to it (the noise's mean kick removed,
+// exactly).
+//
+// The white noise pending on a molecule since it was last brought up to date is a Gaussian of
+// known variance s per component. It stays pending, and the molecule enters the moments averaged
+// over it (noisy_moments): a Rao-Blackwellised sample, unbiased and of smaller variance than one
+// draw, with no normals to draw (three per molecule had made the sample a fifth of a run's time).
+// It leaves out only the pending noise's share of the mean, a relative O(s / (N T)) ~ 1e-7 in the
+// moments.
+//
+// `offset` (in steps) adds noise still to come: a molecule brought up to date at step k has had
+// the noise of step k before its collisions of step k, so a sample at the end of a step sees the
+// gas just after its collisions, at the bottom of the sawtooth that the step's heating and
+// cooling draw. Half a step more is the state of the symmetric (Strang) splitting
+// N(dt/2) C(dt) N(dt/2), whose product over many steps is the same sequence of operations: the
+// trajectory is untouched, and the O(dt) bias of the sampled T and a2 becomes O(dt^2)
+// (THEORY.md's -6e-4 in a2 at dt = 0.04 is this first-order term).
+VelocityMoments take_sample(Gas& gas, std::int64_t step, double per_step, double offset,
+                            BatchedRng& noise_rng, Vec& mean, VdfHistogram* vdf) {
+  mean = mean_velocity(gas.m);
+  const VelocityMoments m = moments_with_pending_noise(gas.m, mean, per_step, step, offset);
+  if (vdf) add_to_vdf(gas.m, mean, per_step, step, offset, m.temperature(), noise_rng, *vdf);
+  return m;
 }
 
 // The frictional grains' true collision from the tabulated map: b with pdf ~ b on [0, R2), a
@@ -251,23 +261,23 @@ StepTotals collide_candidates(Gas& gas, std::int64_t candidates, std::int64_t st
 }
 
 // The per-step kicks of the variants that are not applied lazily: the MD's uniform kicks, or
-// Gaussian kicks rescaled to inject exactly their mean energy. `w` is scratch of size N.
-void apply_step_kicks(Gas& gas, DsmcHeating heating, BatchedRng& noise_rng, std::vector<Vec>& w) {
+// Gaussian kicks rescaled to inject exactly their mean energy; `fraction` of a step's variance.
+// `w` is scratch of size N.
+void apply_step_kicks(Gas& gas, DsmcKicks kicks, double fraction, BatchedRng& noise_rng,
+                      std::vector<Vec>& w) {
   const double N = static_cast<double>(gas.m.size());
   Vec wm = {0, 0, 0};
   for (Vec& k : w)
     for (int a = 0; a < 3; ++a) {
-      k[a] = heating == DsmcHeating::kUniformKicks ? std::sqrt(12.0) * (noise_rng.uniform() - 0.5)
-                                                   : noise_rng.normal();
+      k[a] = kicks.uniform ? std::sqrt(12.0) * (noise_rng.uniform() - 0.5) : noise_rng.normal();
       wm[a] += k[a];
     }
   double w2 = 0;
   for (Vec& k : w)
     for (int a = 0; a < 3; ++a) k[a] -= wm[a] / N, w2 += k[a] * k[a];
   // Fixed energy: scale the mean-free kicks to their expected sum of squares 3(N-1).
-  const double scale =
-      heating == DsmcHeating::kWhiteNoiseFixedEnergy ? std::sqrt(3.0 * (N - 1.0) / w2) : 1.0;
-  const double amplitude = std::sqrt(gas.widths.per_step) * scale;
+  const double scale = kicks.fixed_energy ? std::sqrt(3.0 * (N - 1.0) / w2) : 1.0;
+  const double amplitude = std::sqrt(fraction * gas.widths.per_step) * scale;
   for (std::size_t i = 0; i < gas.m.size(); ++i)
     for (int a = 0; a < 3; ++a) gas.m[i].v[a] += amplitude * w[i][a];
 }
@@ -294,6 +304,7 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
 
   BatchedRng rng(p.seed, Stream::kDsmcCollisions);
   BatchedRng noise_rng(p.seed, Stream::kDsmcNoise);
+  BatchedRng vdf_rng(p.seed, Stream::kDsmcVdfDraws);
   Gas gas;
   gas.m.resize(N);
   const double T_start = heated ? Ts : p.temperature;
@@ -301,9 +312,16 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
     for (double& c : u.v) c = std::sqrt(T_start) * rng.normal();
   Vec mean;
   double energy = 1.5 * static_cast<double>(N) *  // relative to the mean, which is removed
-                  take_sample(gas, 0, false, noise_rng, mean, nullptr).temperature();
-  const bool lazy_noise = p.heating == DsmcHeating::kWhiteNoise;
+                  take_sample(gas, 0, 0.0, 0.0, vdf_rng, mean, nullptr).temperature();
+  const bool lazy_noise = heated && p.kicks.lazy();
+  const bool step_kicks = heated && !lazy_noise;
   gas.widths = NoiseWidths(heated ? p.xi * p.xi * dt : 0.0);
+  // Samples read the symmetric splitting's state (take_sample): the lazy noise adds half a step
+  // in the sample's average; the kicks of the other variants are split in two halves around a
+  // sample.
+  const double pending_per_step = lazy_noise ? gas.widths.per_step : 0.0;
+  const double sample_offset = lazy_noise && p.symmetric_readout ? 0.5 : 0.0;
+  const double kicks_before_sample = p.symmetric_readout ? 0.5 : 1.0;
   const double reference_energy = 1.5 * static_cast<double>(N) * p.temperature;
 
   // The acceptance bound, raised whenever a faster pair appears.
@@ -316,7 +334,7 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   std::int64_t collisions_after_burn = 0;
   std::vector<double> a2s, a3s, a4s, Ts_samples;
   VdfHistogram vdf;
-  std::vector<Vec> kicks(lazy_noise || !heated ? 0 : N);
+  std::vector<Vec> kick_scratch(step_kicks ? N : 0);
   const auto chunk = std::make_unique<CandidateChunk>();
 
   for (std::int64_t step = 1; step <= steps; ++step) {
@@ -333,8 +351,10 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
     if (step > burn_steps)
       lost_after_burn += lost, collisions_after_burn += accepted, time_after_burn += dt;
 
-    if (p.heating == DsmcHeating::kUniformKicks || p.heating == DsmcHeating::kWhiteNoiseFixedEnergy)
-      apply_step_kicks(gas, p.heating, noise_rng, kicks);
+    const bool sample_now = step % sample_steps == 0;
+    if (step_kicks)
+      apply_step_kicks(gas, p.kicks, sample_now ? kicks_before_sample : 1.0, noise_rng,
+                       kick_scratch);
     if (!heated && energy < 0.9 * reference_energy) {
       // Homogeneous cooling: rescale to T0 (the collision rule is linear in velocities, so the
       // scaled state is unchanged; only the clock speeds up). The energy is tracked
@@ -357,15 +377,16 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
       bound.g_max = std::min(bound.g_max * s, 2.0 * s * std::sqrt(v2_max));
       energy = reference_energy;
     }
-    if (step % sample_steps == 0) {
-      // The VDF from the first sample after burn-in and every sixteenth after it: under lazy
-      // noise such a sample draws the pending noise of every molecule (take_sample), which made
-      // one in four cost 8% of a run, and samples a mean free time apart are correlated, so the
-      // others would add little to it.
+    if (sample_now) {
+      // The VDF from the first sample after burn-in and every sixteenth after it: such a sample
+      // draws three normals per molecule (add_to_vdf), which made one in four cost 8% of a run,
+      // and samples a mean free time apart are correlated, so the others would add little to it.
       constexpr std::size_t kVdfEvery = 16;
       const bool with_vdf = step > burn_steps && a2s.size() % kVdfEvery == 0;
-      const VelocityMoments m =
-          take_sample(gas, step, lazy_noise, noise_rng, mean, with_vdf ? &vdf : nullptr);
+      const VelocityMoments m = take_sample(gas, step, pending_per_step, sample_offset, vdf_rng,
+                                            mean, with_vdf ? &vdf : nullptr);
+      if (step_kicks && kicks_before_sample < 1.0)
+        apply_step_kicks(gas, p.kicks, 1.0 - kicks_before_sample, noise_rng, kick_scratch);
       out.max_momentum = std::max(out.max_momentum, std::sqrt(norm2(mean)));
       if (heated) energy = 1.5 * static_cast<double>(N) * m.temperature();
       const SonineCoefficients s = m.sonine();

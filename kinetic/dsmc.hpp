@@ -16,13 +16,19 @@ namespace granular::kinetic {
 
 enum class DsmcHeating {
   kNone,  // free cooling: velocities rescaled to T = T0 after every step (HCS)
-  // Gaussian kicks of variance xi^2 dt per component, mean removed. Applied lazily: a particle's
-  // pending kicks are summed into one Gaussian when it is next drawn as a candidate or sampled,
-  // and the mean velocity is removed exactly at every sample (dsmc.cpp, Gas::catch_up).
+  // Kicks of variance xi^2 dt per component every step, mean removed. Gaussian kicks are applied
+  // lazily: a molecule's pending kicks are summed into one Gaussian when it is next drawn as a
+  // candidate, and samples average over them (dsmc.cpp). The variants below are applied to
+  // every molecule at every step.
   kWhiteNoise,
-  kWhiteNoiseFixedEnergy,  // the same, rescaled to inject exactly its mean energy
-                           // (Montanero-Santos)
-  kUniformKicks,           // the MD rule: sqrt(12 xi^2 dt)(u - 1/2), mean removed
+};
+
+// The variants of the kicks (THEORY.md, section 4): only their variance enters the
+// Fokker-Planck limit, which tests/integration/test_dsmc.cpp checks.
+struct DsmcKicks {
+  bool uniform = false;       // the MD's kicks sqrt(12 xi^2 dt)(u - 1/2), not Gaussian
+  bool fixed_energy = false;  // rescaled to inject exactly their mean energy (Montanero-Santos)
+  bool lazy() const { return !uniform && !fixed_energy; }
 };
 
 struct DsmcParams {
@@ -32,6 +38,7 @@ struct DsmcParams {
   double restitution = 1.0;   // e
   double xi = 0.0;            // noise strength (ignored for kNone)
   DsmcHeating heating = DsmcHeating::kWhiteNoise;
+  DsmcKicks kicks;
   double temperature = 1.0;   // initial T (and the HCS reference)
   double dt = 0.01;           // in mean free times at the predicted steady temperature
   double sample_every = 1.0;  // mean free times
@@ -39,6 +46,10 @@ struct DsmcParams {
   double burn_in = 50.0;      // mean free times
   std::uint64_t seed = 1;
   double initial_g_max = 0;  // acceptance bound to start from; 0: 6 sqrt(2 T)
+  // Samples read the state of the symmetric splitting, half a step of noise after the step's
+  // collisions: the sampled T_s and a2 then have an O(dt^2) step bias. false reads the state at
+  // the end of the step, whose bias is O(dt) (for `granular bench dsmc`).
+  bool symmetric_readout = true;
 };
 
 struct DsmcResult {

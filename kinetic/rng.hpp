@@ -15,6 +15,7 @@ enum class Stream : std::uint64_t {
   kWhiteNoise = 3,
   kDsmcCollisions = 10,
   kDsmcNoise = 11,
+  kDsmcVdfDraws = 12,  // the VDF's draws of pending noise, apart so that the run does not see them
   kSdeNoise = 20,
 };
 

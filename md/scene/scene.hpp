@@ -87,6 +87,7 @@ struct DsmcSpec {
   double time = 400.0;                // run length in mean free times
   double burn_in = 50.0;              // discarded start, in mean free times
   bool fixed_energy = false;          // rescale the noise to a fixed energy (Montanero-Santos)
+  bool uniform_kicks = false;         // kicks = "uniform": the MD's uniform kicks, not Gaussian
 };
 
 struct Scene {

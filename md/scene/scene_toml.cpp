@@ -107,6 +107,11 @@ void read_dsmc(TableReader& r, DsmcSpec& d) {
   d.time = r.real("time", positive(), d.time);
   d.burn_in = r.real("burn_in", non_negative(), d.burn_in);
   d.fixed_energy = r.boolean("fixed_energy").value_or(d.fixed_energy);
+  if (const auto kicks = r.string("kicks")) {
+    if (*kicks != "gaussian" && *kicks != "uniform")
+      r.fail("kicks", fmt::format("= \"{}\": must be \"gaussian\" or \"uniform\"", *kicks));
+    d.uniform_kicks = *kicks == "uniform";
+  }
   if (d.burn_in >= d.time)
     r.fail("burn_in", fmt::format("= {:g}: must be < [dsmc] time = {:g}", d.burn_in, d.time));
 }

@@ -58,9 +58,9 @@ std::string to_toml(const Scene& s) {
     if (d.restitution) out += fmt::format("restitution = {}\n", real(*d.restitution));
     out += fmt::format(
         "particles = {}\ndt = {}\nsample_every = {}\ntime = {}\nburn_in = {}\nfixed_energy = "
-        "{}\n",
+        "{}\nkicks = \"{}\"\n",
         d.particles, real(d.dt), real(d.sample_every), real(d.time), real(d.burn_in),
-        d.fixed_energy ? "true" : "false");
+        d.fixed_energy ? "true" : "false", d.uniform_kicks ? "uniform" : "gaussian");
   }
   return out;
 }

@@ -20,7 +20,7 @@ DsmcParams quick(double e, DsmcHeating heating) {
   p.xi = 0.25;
   p.time = 600;
   p.burn_in = 40;
-  p.dt = 0.01;  // <= 0.02 mean free times: the step bias on a2 is then ~1.5e-4 (0.04 gives -6e-4)
+  p.dt = 0.01;  // the step bias is O(dt^2) in the symmetric readout (SymmetricReadout... below)
   return p;
 }
 
@@ -41,7 +41,9 @@ TEST(Dsmc, ElasticGasIsMaxwellianWithEnskogCollisionFrequency) {
 // bound; our statistical errors are ~3e-4), and a2's sign on both sides of e = 1/sqrt(2): a2 > 0
 // at e = 0.5, < 0 at 0.8 and 0.95. The steady temperature obeys T_s = (m xi^2 / k)^{2/3} with the
 // dilute k = (1-e^2)/3 4 sqrt(pi) n sigma^2 (1 + 3 a2/16) at the measured a2, within 5 sigma of
-// T plus 2e-3 relative for the O(dt) splitting of noise and collisions. The energy lost in
+// T (measured: 1.1, 1.3 and 0.7 sigma). The samples' symmetric readout leaves no allowance for
+// the step: the plain end-of-step readout had needed 2e-3 relative (its bias is 6e-4 at
+// dt = 0.01 and e = 0.8; see SymmetricReadoutRemovesTheFirstOrderStepBias). The energy lost in
 // collisions equals (3/2) zeta T with zeta = (1-e^2)/3 omega (1 + 3 a2/16), within 0.5%.
 TEST(Dsmc, WhiteNoiseSteadyStatesMatchSecondSonineTheory) {
   for (double e : {0.5, 0.8, 0.95}) {
@@ -58,10 +60,65 @@ TEST(Dsmc, WhiteNoiseSteadyStatesMatchSecondSonineTheory) {
     const double k =
         (1 - e * e) / 3.0 * 4 * std::sqrt(M_PI) * p.density * (1 + 3 * r.a2.value / 16);
     const double Ts = std::pow(p.xi * p.xi * (p.particles - 1.0) / p.particles / k, 2.0 / 3.0);
-    EXPECT_NEAR(r.temperature.value / Ts, 1.0, 5 * r.temperature.error / Ts + 2e-3) << "e = " << e;
+    EXPECT_NEAR(r.temperature.value / Ts, 1.0, 5 * r.temperature.error / Ts) << "e = " << e;
     EXPECT_NEAR(r.energy_loss_rate / r.predicted_loss_rate, 1.0, 0.005) << "e = " << e;
     EXPECT_LT(r.max_momentum, 0.05 * std::sqrt(r.temperature.value))
         << "mean velocity removed at samples";
+  }
+}
+
+// The step's bias. A molecule has a step's noise before its collisions of that step, so the gas
+// at the end of a step sits at the bottom of the sawtooth that heating and cooling draw, lower by
+// xi^2 dt (N-1)/N / 2 than the time average: the plain readout's T_s falls linearly with dt. The
+// symmetric readout (half a step of noise more, DsmcParams::symmetric_readout) is the state of
+// the splitting N(dt/2) C N(dt/2), whose error is O(dt^2). At dt = 0.5 mean free times, 25 times
+// the usual bound, the symmetric T_s and a2 agree with dt = 0.01 within 5 sigma; the plain
+// readout is lower by the sawtooth's half height (0.0157, 3% of T_s, 20 sigma) within 5 sigma.
+// Without the half step in the sample the first check fails; with a whole step, the second.
+TEST(Dsmc, SymmetricReadoutRemovesTheFirstOrderStepBias) {
+  auto run = [](double dt, bool symmetric) {
+    DsmcParams p = quick(0.8, DsmcHeating::kWhiteNoise);
+    p.particles = 10000;
+    p.time = 1000;
+    p.dt = dt;
+    p.symmetric_readout = symmetric;
+    return std::make_pair(p, run_dsmc(p, {0.8}));
+  };
+  const auto [fine_p, fine] = run(0.01, true);
+  const auto [coarse_p, coarse] = run(0.5, true);
+  const auto [plain_p, plain] = run(0.5, false);
+  auto sigma = [](const Estimate& a, const Estimate& b) { return std::hypot(a.error, b.error); };
+  EXPECT_NEAR(coarse.temperature.value, fine.temperature.value,
+              5 * sigma(coarse.temperature, fine.temperature));
+  EXPECT_NEAR(coarse.a2.value, fine.a2.value, 5 * sigma(coarse.a2, fine.a2));
+  const double half_height = plain_p.xi * plain_p.xi * plain_p.dt * plain.mean_free_time *
+                             (plain_p.particles - 1.0) / plain_p.particles / 2;
+  EXPECT_NEAR(fine.temperature.value - plain.temperature.value, half_height,
+              5 * sigma(fine.temperature, plain.temperature))
+      << "half height " << half_height;
+}
+
+// Only the kicks' variance matters (THEORY.md, section 4): the MD's uniform kicks, applied to
+// every molecule at every step, and Gaussian kicks rescaled to a fixed energy (Montanero-Santos)
+// give the lazy Gaussian noise's T_s and a2 within 5 sigma. N = 2000 keeps the 3 N draws per step
+// affordable: a2 to about 5e-4, T_s to 0.1%.
+TEST(Dsmc, OnlyTheKicksVarianceMatters) {
+  auto run = [](DsmcKicks kicks) {
+    DsmcParams p = quick(0.8, DsmcHeating::kWhiteNoise);
+    p.particles = 2000;
+    p.time = 2000;
+    p.dt = 0.02;
+    p.kicks = kicks;
+    return run_dsmc(p, {0.8});
+  };
+  const auto lazy = run({});
+  for (const DsmcKicks kicks : {DsmcKicks{true, false}, DsmcKicks{false, true}}) {
+    const auto r = run(kicks);
+    const std::string which = kicks.uniform ? "uniform" : "fixed energy";
+    EXPECT_NEAR(r.temperature.value, lazy.temperature.value,
+                5 * std::hypot(r.temperature.error, lazy.temperature.error))
+        << which;
+    EXPECT_NEAR(r.a2.value, lazy.a2.value, 5 * std::hypot(r.a2.error, lazy.a2.error)) << which;
   }
 }
 

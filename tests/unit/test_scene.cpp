@@ -179,7 +179,10 @@ INSTANTIATE_TEST_SUITE_P(
                  {"bad.toml:2:1", "table header"}},
         BadScene{"boolean as number",
                  with("[dsmc]\nfixed_energy = 1\n"),
-                 {"fixed_energy = 1", "true or false"}}),
+                 {"fixed_energy = 1", "true or false"}},
+        BadScene{"unknown kick law",
+                 with("[dsmc]\nkicks = \"laplace\"\n"),
+                 {"kicks", "laplace", "\"gaussian\" or \"uniform\""}}),
     [](const ::testing::TestParamInfo<BadScene>& info) {
       std::string name = info.param.label;
       for (char& ch : name)
