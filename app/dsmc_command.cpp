@@ -91,7 +91,8 @@ Command add_dsmc_command(CLI::App& cli) {
   auto opt = std::make_shared<Options>();
   cmd->add_option("scene", opt->scene, "scene file (default: the embedded default scene)");
   cmd->add_option("--sweep-e", opt->sweep,
-                  "restitution values: a,b,c or lo:hi:n (log-spaced), each in (0, 1)");
+                  "restitution values: a,b,c or lo:hi:n (log-spaced), each in (0, 1]; at e = 1 "
+                  "the elastic gas at equilibrium, the e -> 1 limit of the heated state");
   cmd->add_option("--rule", opt->rule,
                   "ihs: inelastic hard spheres at e; frictional: the exact binary frictional "
                   "collision (tabulated)")
@@ -146,9 +147,8 @@ Command add_dsmc_command(CLI::App& cli) {
     }
     const auto es = parse_value_list(opt->sweep, "--sweep-e");
     for (double e : es)
-      if (!(e > 0 && e < 1))
-        throw std::invalid_argument(
-            fmt::format("--sweep-e value {}: must be in (0, 1) for a heated steady state", e));
+      if (!(e > 0 && e <= 1))
+        throw std::invalid_argument(fmt::format("--sweep-e value {}: must be in (0, 1]", e));
     if (p.heating == kinetic::DsmcHeating::kNone)
       throw std::invalid_argument("--sweep-e needs a scene with [heating]");
     prepare_output_directory(dir, "sweep.csv");
@@ -156,10 +156,15 @@ Command add_dsmc_command(CLI::App& cli) {
         "e,a2,a2_err,a3,a3_err,T_s,a2_first_sonine,a2_second_sonine,a3_second_sonine\n";
     for (double e : es) {
       p.restitution = e;
-      const auto r = kinetic::run_dsmc(p, {e});
+      // White noise at e = 1 heats without bound; its scaled state tends to the Maxwellian, the
+      // elastic gas's equilibrium, which is run instead (T_s infinite).
+      kinetic::DsmcParams run = p;
+      if (e == 1) run.heating = kinetic::DsmcHeating::kNone;
+      const auto r = kinetic::run_dsmc(run, {e});
       const auto th = kinetic::second_sonine_white_noise(e);
       table += fmt::format("{:.6g},{:.6g},{:.3g},{:.6g},{:.3g},{:.6g},{:.6g},{:.6g},{:.6g}\n", e,
-                           r.a2.value, r.a2.error, r.a3.value, r.a3.error, r.temperature.value,
+                           r.a2.value, r.a2.error, r.a3.value, r.a3.error,
+                           e == 1 ? HUGE_VAL : r.temperature.value,
                            kinetic::a2_first_sonine_white_noise(e), th.a2, th.a3);
       fmt::print(
           "e = {:.4f}: a2 = {:+.5f} +- {:.5f} (2nd Sonine {:+.5f}), a3 = {:+.5f} +- {:.5f} (2nd "
