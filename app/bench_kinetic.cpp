@@ -1,4 +1,5 @@
-// granular bench ode | dsmc | sde: what accuracy costs in time for the kinetic-level solvers.
+// granular bench ode | dsmc | sde: what accuracy costs in time for the kinetic-level solvers
+// (dsmc in bench_dsmc.cpp).
 #include <cmath>
 
 #include <fmt/format.h>
@@ -8,12 +9,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include "bench_dsmc.hpp"
 #include "bench_support.hpp"
 #include "cooling_model.hpp"
 #include "dry_friction_sde.hpp"
-#include "dsmc.hpp"
 #include "plot.hpp"
-#include "sonine.hpp"
 #include "temperature_solvers.hpp"
 
 namespace granular::app {
@@ -63,56 +63,6 @@ int bench_ode(const std::string& dir) {
       "plot for [s in 'cvode-bdf cvode-adams odeint-dopri5 odeint-rosenbrock4 closed-form'] "
       "'ode_work_precision.csv' u (strcol(1) eq s ? $3 : 1/0):4 w lp pt 7 t s");
   fmt::print("-> {}/ode_work_precision.csv, ode_work_precision.png\n", dir);
-  return 0;
-}
-
-// DSMC: collisions per second, and the a2 error bar and step bias against wall time.
-int bench_dsmc(const std::string& dir) {
-  BenchTable table({"particles", "dt_mft", "time_mft", "collisions_per_s", "wall_s", "a2", "a2_err",
-                    "a2_minus_2nd_sonine"});
-  const double e = 0.8;
-  const double theory = kinetic::second_sonine_white_noise(e).a2;
-  for (std::int64_t n : {10000, 100000})
-    for (double dt : {0.005, 0.01, 0.02, 0.04}) {
-      kinetic::DsmcParams p;
-      p.particles = n;
-      p.restitution = e;
-      p.xi = 0.25;
-      p.dt = dt;
-      p.time = n == 10000 ? 2000 : 200;
-      p.burn_in = 20;
-      const auto r = kinetic::run_dsmc(p, {e});
-      table.add({std::to_string(n), fmt::format("{}", dt), fmt::format("{:.0f}", p.time),
-                 fmt::format("{:.3g}", r.collisions / r.wall_seconds),
-                 fmt::format("{:.2f}", r.wall_seconds), fmt::format("{:.5f}", r.a2.value),
-                 fmt::format("{:.5f}", r.a2.error), fmt::format("{:+.5f}", r.a2.value - theory)});
-      fmt::print(stderr, "bench dsmc: N {} dt {} done\n", n, dt);
-    }
-  table.print();
-  table.write_csv(dir + "/dsmc.csv");
-  fmt::print("(e = {}, white noise; second Sonine a2 = {:.5f}; one core)\n-> {}/dsmc.csv\n", e,
-             theory, dir);
-
-  // Where the time goes (N = 1e5, dt = 0.01): the lazy white noise draws three normals per
-  // molecule at every candidate and every sample; free cooling (HCS) draws none.
-  BenchTable cost({"heating", "sample_every_mft", "collisions_per_s", "candidates_per_collision"});
-  for (const bool heated : {true, false})
-    for (const double every : {1.0, 5.0}) {
-      kinetic::DsmcParams p;
-      p.restitution = e;
-      p.xi = 0.25;
-      p.heating = heated ? kinetic::DsmcHeating::kWhiteNoise : kinetic::DsmcHeating::kNone;
-      p.sample_every = every;
-      p.time = 400;  // >= 40 samples after the burn-in at every = 5
-      p.burn_in = 20;
-      const auto r = kinetic::run_dsmc(p, {e});
-      cost.add({heated ? "white-noise" : "none (HCS)", fmt::format("{}", every),
-                fmt::format("{:.3g}", r.collisions / r.wall_seconds),
-                fmt::format("{:.2f}", static_cast<double>(r.candidates) / r.collisions)});
-    }
-  cost.print();
-  cost.write_csv(dir + "/dsmc_cost.csv");
-  fmt::print("-> {}/dsmc_cost.csv\n", dir);
   return 0;
 }
 
