@@ -139,7 +139,7 @@ void add_to_vdf(const std::vector<Molecule>& gas, const Vec& mean, double per_st
 // cooling draw. Half a step more is the state of the symmetric (Strang) splitting
 // N(dt/2) C(dt) N(dt/2), whose product over many steps is the same sequence of operations: the
 // trajectory is untouched, and the O(dt) bias of the sampled T and a2 becomes O(dt^2)
-// (THEORY.md's -6e-4 in a2 at dt = 0.04 is this first-order term).
+// (`granular bench dsmc` measures both readouts).
 VelocityMoments take_sample(Gas& gas, std::int64_t step, double per_step, double offset,
                             BatchedRng& noise_rng, Vec& mean, VdfHistogram* vdf) {
   mean = mean_velocity(gas.m);

@@ -42,7 +42,7 @@ TEST(Dsmc, ElasticGasIsMaxwellianWithEnskogCollisionFrequency) {
 // at e = 0.5, < 0 at 0.8 and 0.95. The steady temperature obeys T_s = (m xi^2 / k)^{2/3} with the
 // dilute k = (1-e^2)/3 4 sqrt(pi) n sigma^2 (1 + 3 a2/16) at the measured a2, within 5 sigma of
 // T (measured: 1.1, 1.3 and 0.7 sigma). The samples' symmetric readout leaves no allowance for
-// the step: the plain end-of-step readout had needed 2e-3 relative (its bias is 6e-4 at
+// the step: the plain end-of-step readout had needed 2e-3 relative (its bias is 6e-4 relative at
 // dt = 0.01 and e = 0.8; see SymmetricReadoutRemovesTheFirstOrderStepBias). The energy lost in
 // collisions equals (3/2) zeta T with zeta = (1-e^2)/3 omega (1 + 3 a2/16), within 0.5%.
 TEST(Dsmc, WhiteNoiseSteadyStatesMatchSecondSonineTheory) {
