@@ -101,10 +101,10 @@ void add_to_vdf(const std::vector<Molecule>& gas, const Vec& mean, double per_st
   // One integer histogram per component keeps a run of hits on one bin from waiting on itself.
   std::array<std::array<std::int64_t, VdfHistogram::kBins>, 3> hits{};
   constexpr std::size_t kBatch = 256;
-  std::array<double, 3 * kBatch> z;
+  std::array<double, 3 * kBatch> z{};  // zero where nothing is pending (the kick variants)
   for (std::size_t begin = 0; begin < N; begin += kBatch) {
     const std::size_t end = std::min(N, begin + kBatch);
-    noise_rng.normals(z.data(), 3 * (end - begin));
+    if (per_step > 0) noise_rng.normals(z.data(), 3 * (end - begin));
     for (std::size_t i = begin; i < end; ++i) {
       const Molecule& u = gas[i];
       const double width =
@@ -414,6 +414,7 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
     out.vdf_centres.push_back(-VdfHistogram::kCMax + (k + 0.5) * kWidth);
     out.vdf_density.push_back(vdf.counts[static_cast<std::size_t>(k)] / (vdf.counted * kWidth));
   }
+  out.vdf_values = vdf.counted;
   out.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

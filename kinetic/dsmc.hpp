@@ -64,8 +64,10 @@ struct DsmcResult {
   double wall_seconds = 0;
   std::vector<std::array<double, 5>> series;  // t, T, a2, a3, a4 at every sample
   double max_momentum = 0;                    // largest |sum v| / N seen at a sample
-  // c_x = v_x / sqrt(2T), pooled over every sixteenth sample after burn-in
+  // c_x = v_x / sqrt(2T), pooled over every sixteenth sample after burn-in (vdf_values velocity
+  // components in all, three per molecule and sample)
   std::vector<double> vdf_centres, vdf_density;
+  double vdf_values = 0;
 };
 
 // The steady temperature that first-Sonine theory predicts for the parameters (sets dt).

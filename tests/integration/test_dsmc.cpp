@@ -122,6 +122,61 @@ TEST(Dsmc, OnlyTheKicksVarianceMatters) {
   }
 }
 
+// The pooled VDF of c_x = v_x / sqrt(2T) against the Sonine-corrected Gaussian of the run's own
+// a2 and a3. The 3D expansion f = f_MB (1 + a2 S2(c^2) + a3 S3(c^2)) has as its one-component
+// marginal phi(c) (1 + a2 L2(c^2) + a3 L3(c^2)) with the Laguerre polynomials of index -1/2,
+// L2(x) = x^2/2 - 3x/2 + 3/8 and L3(x) = -x^3/6 + 5x^2/4 - 15x/8 + 5/16 (the generating function
+// (1-t)^(-a-1) exp(-xt/(1-t)) loses one half of a per marginalised dimension), phi(c) =
+// exp(-c^2)/sqrt(pi). Bins with at least 100 expected counts; Pearson's chi^2 is within 5 sigma
+// of its dof (mean dof, sd sqrt(2 dof); the VDF samples are 16 mean free times apart, so the
+// counts are close to independent). At e = 0.8 the same counts reject the plain Gaussian by more
+// than 5 sigma (expected excess about a2^2 0.375 n = 240), which shows that the histogram
+// resolves the non-Gaussian shape; the elastic gas's counts are Gaussian. Measured: chi^2 = 32
+// (Sonine, 58 dof), 303 (Gaussian, 58 dof) and 31 (elastic, 54 dof). The chi^2 sit below their
+// dof because each sample's scale sqrt(2T) is its own: its second moment is fixed, and the
+// counts vary less than independent ones.
+double pearson_chi2(const DsmcResult& r, double a2, double a3, int& dof) {
+  const double width = r.vdf_centres[1] - r.vdf_centres[0];
+  auto marginal = [&](double c) {
+    const double x = c * c;
+    const double l2 = x * x / 2 - 1.5 * x + 0.375;
+    const double l3 = -x * x * x / 6 + 1.25 * x * x - 1.875 * x + 0.3125;
+    return std::exp(-x) / std::sqrt(M_PI) * (1 + a2 * l2 + a3 * l3);
+  };
+  double chi2 = 0;
+  dof = 0;
+  for (std::size_t k = 0; k < r.vdf_centres.size(); ++k) {
+    // Simpson's rule on the bin (the integrand is smooth on this scale).
+    const double lo = r.vdf_centres[k] - width / 2, hi = lo + width;
+    double integral = 0;
+    constexpr int kPieces = 8;
+    for (int q = 0; q <= kPieces; ++q) {
+      const double w = q == 0 || q == kPieces ? 1 : q % 2 ? 4 : 2;
+      integral += w * marginal(lo + (hi - lo) * q / kPieces);
+    }
+    const double expected = r.vdf_values * integral * (hi - lo) / (3 * kPieces);
+    if (expected < 100) continue;
+    const double observed = r.vdf_density[k] * r.vdf_values * width;
+    chi2 += (observed - expected) * (observed - expected) / expected;
+    ++dof;
+  }
+  return chi2;
+}
+
+TEST(Dsmc, VdfIsTheSonineCorrectedGaussianOfItsOwnCoefficients) {
+  DsmcParams heated = quick(0.8, DsmcHeating::kWhiteNoise);
+  heated.time = 2000;
+  const auto r = run_dsmc(heated, {0.8});
+  int dof = 0;
+  const double sonine = pearson_chi2(r, r.a2.value, r.a3.value, dof);
+  EXPECT_LT(sonine, dof + 5 * std::sqrt(2.0 * dof)) << "dof " << dof;
+  const double gaussian = pearson_chi2(r, 0, 0, dof);
+  EXPECT_GT(gaussian, dof + 5 * std::sqrt(2.0 * dof)) << "dof " << dof;
+
+  const auto elastic = run_dsmc(quick(1.0, DsmcHeating::kNone), {1.0});
+  EXPECT_LT(pearson_chi2(elastic, 0, 0, dof), dof + 5 * std::sqrt(2.0 * dof)) << "dof " << dof;
+}
+
 // A binary collision conserves momentum exactly and loses (1-e^2)/4 (n.g)^2 of energy.
 TEST(Dsmc, CollisionsConserveMomentumAndLoseTheStatedEnergy) {
   for (std::uint64_t seed = 1; seed < 200; ++seed) {
