@@ -175,9 +175,23 @@ RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
   auto last_report = start, last_checkpoint = start;
   const std::int64_t first_step = engine_->step_count();
   const double n = static_cast<double>(engine_->particles().size());
+  // The engine runs to the next step at which anything below can happen: an observer, the
+  // watchdog, a checkpoint, the end or the step budget, and at least every kPoll steps the
+  // progress, stop and wall-clock checks (which were tested every step before and now at most
+  // kPoll = 64 steps apart, well under a millisecond at N = 1000). Between them a frictionless,
+  // unheated engine fuses each step's second half-kick with the next one's first.
+  constexpr std::int64_t kPoll = 64;
+  auto steps_to_next_event = [&](std::int64_t s) {
+    auto to_multiple = [s](std::int64_t every) { return every - s % every; };
+    std::int64_t k = std::min({end_step - s, to_multiple(kPoll), to_multiple(watchdog_steps)});
+    if (checkpoint_steps) k = std::min(k, to_multiple(checkpoint_steps));
+    if (max_steps >= 0) k = std::min(k, std::max<std::int64_t>(1, first_step + max_steps - s));
+    for (const auto& o : observers_) k = std::min(k, to_multiple(o->interval()));
+    return std::max<std::int64_t>(1, k);
+  };
   RunOutcome outcome;
   while (engine_->step_count() < end_step) {
-    engine_->step();
+    engine_->run_steps(steps_to_next_event(engine_->step_count()));
     const std::int64_t s = engine_->step_count();
     if (s % watchdog_steps == 0) check_finite();
     for (auto& o : observers_)

@@ -13,8 +13,9 @@ template <class Law>
 class PairForceWith final : public PairForce {
  public:
   PairForceWith(ShellPotential shell, Law law) : shell_(shell), law_(law) {}
-  CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box) const override {
-    return compute_pair_forces(p, list, box, shell_, law_);
+  CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box,
+                      bool forces_are_zero) const override {
+    return compute_pair_forces(p, list, box, shell_, law_, forces_are_zero);
   }
   const char* name() const override { return Law::kName; }
 
@@ -36,7 +37,7 @@ Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first
     : Engine(NoSetup{}, std::move(particles), box, physics) {
   step_ = first_step;
   list_.rebuild(particles_, box_);
-  compute_forces();
+  compute_forces(/*forces_are_zero=*/false);
   if (particles_.has_friction_forces()) pending_friction_work_ = next_kick_friction_work();
 }
 
@@ -77,8 +78,8 @@ std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
   return e;
 }
 
-void Engine::compute_forces() {
-  const CoreOverlap overlap = force_->compute(particles_, list_, box_);
+void Engine::compute_forces(bool forces_are_zero) {
+  const CoreOverlap overlap = force_->compute(particles_, list_, box_, forces_are_zero);
   if (overlap.found) {
     const double T = 2.0 * kinetic_energy() / 3.0;
     throw NumericalError(fmt::format(
@@ -89,7 +90,8 @@ void Engine::compute_forces() {
   }
 }
 
-// v += h f for particles [begin, end).
+// v += h f for particles [begin, end), kKicks times (the same additions as kKicks passes).
+template <int kKicks = 1>
 static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end) {
   // Raw restrict pointers: through the vectors' members the compiler must assume the stores may
   // alias the other arrays' data pointers, and leaves the loop scalar.
@@ -100,10 +102,24 @@ static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end
   const double* __restrict fy = p.fy.data();
   const double* __restrict fz = p.fz.data();
 #pragma omp simd
-  for (std::size_t i = begin; i < end; ++i) {
-    vx[i] += h * fx[i];
-    vy[i] += h * fy[i];
-    vz[i] += h * fz[i];
+  for (std::size_t i = begin; i < end; ++i)
+    for (int k = 0; k < kKicks; ++k) {
+      vx[i] += h * fx[i];
+      vy[i] += h * fy[i];
+      vz[i] += h * fz[i];
+    }
+}
+
+// The forces of [begin, end) set to zero for the next force call, by the pass that reads them
+// last: the lines are in cache there, where a pass of their own had cost 3% of a step.
+static void zero_forces(Particles& p, std::size_t begin, std::size_t end) {
+  std::fill(p.fx.begin() + begin, p.fx.begin() + end, 0.0);
+  std::fill(p.fy.begin() + begin, p.fy.begin() + end, 0.0);
+  std::fill(p.fz.begin() + begin, p.fz.begin() + end, 0.0);
+  if (p.has_friction_forces()) {
+    std::fill(p.ffx.begin() + begin, p.ffx.begin() + end, 0.0f);
+    std::fill(p.ffy.begin() + begin, p.ffy.begin() + end, 0.0f);
+    std::fill(p.ffz.begin() + begin, p.ffz.begin() + end, 0.0f);
   }
 }
 
@@ -198,10 +214,11 @@ static bool drift(Particles& p, const NeighborList& list, const Box& box, double
 // L1 when the second operation reads them.
 constexpr std::size_t kChunk = 256;
 
-// The first half-kick, the drift and the list's displacement test in one pass over the particles
-// (chunk by chunk; the same operations per particle as three loops, so the same bits: at low
-// density these streaming passes, not the forces, are most of a step). Returns whether a rebuild
-// is due.
+// The first half-kick (kKicks = 2: the last step's second one too), the forces' zeroing, the
+// drift and the list's displacement test in one pass over the particles (chunk by chunk; the
+// same operations per particle as separate loops, so the same bits: at low density these
+// streaming passes, not the forces, are most of a step). Returns whether a rebuild is due.
+template <int kKicks = 1>
 static bool kick_and_drift(Particles& p, double h, const NeighborList& list, const Box& box,
                            double dt) {
   const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
@@ -209,17 +226,41 @@ static bool kick_and_drift(Particles& p, double h, const NeighborList& list, con
 #pragma omp parallel for schedule(static) reduction(|| : moved_far)
   for (std::size_t c = 0; c < chunks; ++c) {
     const std::size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
-    half_kick(p, h, begin, end);
+    half_kick<kKicks>(p, h, begin, end);
+    zero_forces(p, begin, end);
     moved_far = drift(p, list, box, dt, begin, end) || moved_far;
   }
   return moved_far;
 }
 
-void Engine::step() {
-  if (particles_.has_friction_forces())
-    advance<true>();
-  else
-    advance<false>();
+void Engine::run_steps(std::int64_t n) {
+  if (n <= 0) return;
+  if (!heating_ && !particles_.has_friction_forces()) return advance_conservative(n);
+  for (std::int64_t k = 0; k < n; ++k)
+    if (particles_.has_friction_forces())
+      advance<true>();
+    else
+      advance<false>();
+}
+
+// n steps of velocity Verlet without friction or heating, each step's second half-kick in the
+// pass of the next step's first.
+void Engine::advance_conservative(std::int64_t n) {
+  const double dt = physics_.dt, half = 0.5 * dt;
+  const Box box = box_;
+  bool rebuild = kick_and_drift<1>(particles_, half, list_, box, dt);
+  for (std::int64_t k = 1;; ++k) {
+    if (rebuild) list_.rebuild(particles_, box_);
+    ++step_;
+    compute_forces(/*forces_are_zero=*/true);
+    if (k == n) break;
+    rebuild = kick_and_drift<2>(particles_, half, list_, box, dt);
+  }
+  Particles& p = particles_;
+  const std::size_t size = p.size(), chunks = (size + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < chunks; ++c)
+    half_kick(p, half, c * kChunk, std::min(size, (c + 1) * kChunk));
 }
 
 template <bool kFriction>
@@ -232,7 +273,7 @@ void Engine::advance() {
   }
   if (kick_and_drift(particles_, half, list_, box, dt)) list_.rebuild(particles_, box_);
   ++step_;
-  compute_forces();
+  compute_forces(/*forces_are_zero=*/true);
   Particles& p = particles_;
   const SecondHalfKick<kFriction> kick{p, half};
   constexpr std::size_t kSums = SecondHalfKick<kFriction>::kSums;
@@ -249,7 +290,7 @@ void Engine::advance() {
           }
         });
     book_friction_work(sums, {0.0, 0.0, 0.0});
-  } else {
+  } else {  // unheated and frictionless: advance_conservative, which fuses this kick
     const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static)
     for (std::size_t c = 0; c < chunks; ++c)

@@ -39,7 +39,8 @@ struct Physics {
 class PairForce {
  public:
   virtual ~PairForce() = default;
-  virtual CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box) const = 0;
+  virtual CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box,
+                              bool forces_are_zero) const = 0;
   virtual const char* name() const = 0;
 };
 
@@ -51,10 +52,11 @@ class Engine {
   Engine(const Engine&) = delete;
   Engine& operator=(const Engine&) = delete;
 
-  void step();  // one velocity-Verlet step plus heating; throws NumericalError
-  void run_steps(std::int64_t n) {
-    for (std::int64_t k = 0; k < n; ++k) step();
-  }
+  void step() { run_steps(1); }  // one velocity-Verlet step plus heating; throws NumericalError
+  // n steps. Without friction and heating, a step's second half-kick and the next step's first
+  // are one pass over the particles (the same operations, so the same bits as n calls of
+  // step()); the velocities are those of whole steps only when it returns.
+  void run_steps(std::int64_t n);
 
   Particles& particles() { return particles_; }
   const Particles& particles() const { return particles_; }
@@ -103,7 +105,8 @@ class Engine {
 
   template <bool kFriction>
   void advance();
-  void compute_forces();
+  void advance_conservative(std::int64_t n);
+  void compute_forces(bool forces_are_zero);
   void book_friction_work(const std::array<double, 5>& sums,
                           const std::array<double, 3>& mean_removed);
   double next_kick_friction_work() const;

@@ -2,12 +2,15 @@
 // without friction or heating builds neither.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 
 #include <omp.h>
 
 #include "atomic_file.hpp"
+#include "engine.hpp"
+#include "initial_state.hpp"
 #include "run_directory.hpp"
 #include "scene.hpp"
 #include "simulation.hpp"
@@ -118,6 +121,24 @@ TEST(Scenes, WithoutFrictionOrHeatingNoFrictionOrRngCodeRuns) {
             (std::vector<std::string>{"velocity_verlet", "pair:shell+solid_friction",
                                       "white_noise_heating"}));
   EXPECT_EQ(full.engine().random_draws(), 3u * 1500u * 2000u);
+}
+
+// Without friction and heating, run_steps(n) folds each step's second half-kick into the next
+// step's pass; the same additions in the same order, so n single steps give the same bits,
+// across list rebuilds (300 steps at phi = 0.3 see several). A mutant that doubles the kick as
+// v + 2 h f in one addition fails this.
+TEST(Reproducibility, FusedConservativeStepsAreSingleSteps) {
+  const md::Box box(std::cbrt(1500 * M_PI / 6.0 / 0.3));
+  const md::Particles start = md::relaxed_lattice(1500, box, 1.0, 9, md::Physics{}, 200);
+  md::Engine fused(start, box, md::Physics{}), single(start, box, md::Physics{});
+  fused.run_steps(300);
+  for (int k = 0; k < 300; ++k) single.step();
+  ASSERT_GT(single.neighbor_list().builds(), 2);
+  const md::Particles &a = fused.particles(), &b = single.particles();
+  using Array = std::vector<double> md::Particles::*;
+  for (const Array member : {&md::Particles::x, &md::Particles::y, &md::Particles::z,
+                             &md::Particles::vx, &md::Particles::vy, &md::Particles::vz})
+    EXPECT_EQ(std::memcmp((a.*member).data(), (b.*member).data(), a.size() * sizeof(double)), 0);
 }
 
 TEST(RunDirectory, RefusesADirectoryOfAnotherScene) {
