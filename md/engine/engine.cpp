@@ -290,7 +290,7 @@ void Engine::advance() {
           }
         });
     book_friction_work(sums, {0.0, 0.0, 0.0});
-  } else {  // unheated and frictionless: advance_conservative, which fuses this kick
+  } else {  // not reached: run_steps gives unheated, frictionless engines to advance_conservative
     const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static)
     for (std::size_t c = 0; c < chunks; ++c)
