@@ -177,9 +177,10 @@ RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
   const double n = static_cast<double>(engine_->particles().size());
   // The engine runs to the next step at which anything below can happen: an observer, the
   // watchdog, a checkpoint, the end or the step budget, and at least every kPoll steps the
-  // progress, stop and wall-clock checks (which were tested every step before and now at most
-  // kPoll = 64 steps apart, well under a millisecond at N = 1000). Between them a frictionless,
-  // unheated engine fuses each step's second half-kick with the next one's first.
+  // progress, stop and wall-clock checks (tested every step before, now at most kPoll = 64 steps
+  // apart: a stop request waits at most 0.2 s at N = 350000, under a millisecond at N = 1000).
+  // Between them a frictionless, unheated engine fuses each step's second half-kick with the
+  // next one's first.
   constexpr std::int64_t kPoll = 64;
   auto steps_to_next_event = [&](std::int64_t s) {
     auto to_multiple = [s](std::int64_t every) { return every - s % every; };
