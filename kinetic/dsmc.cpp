@@ -324,8 +324,23 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   const double kicks_before_sample = p.symmetric_readout ? 0.5 : 1.0;
   const double reference_energy = 1.5 * static_cast<double>(N) * p.temperature;
 
-  // The acceptance bound, raised whenever a faster pair appears.
-  AcceptanceBound bound{p.initial_g_max > 0 ? p.initial_g_max : 6.0 * std::sqrt(2.0 * T_start)};
+  // The acceptance bound, raised whenever a faster pair appears. A pair faster than the bound
+  // collides too rarely until one like it is drawn. Without noise the fast tail relaxes by
+  // collisions alone, and a bound of 6 sqrt(2T) (about 8.5 sqrt(T), below the fastest of the
+  // N^2/2 pairs) left each seed a tail of its own for hundreds of mean free times: at e = 1 the
+  // seed-to-seed spread of a3 was 1.75 times its block error. So the noise-free gas starts from
+  // twice the largest speed about the mean, which no pair can exceed. With noise, which renews
+  // the tail, 24 seeds show neither that spread nor a bias in a2, a3, a4 against a bound of
+  // 14 sqrt(T) (within 1.5 sigma, 1e-4), and the tighter start saves 15% of the candidates.
+  auto noise_free_bound = [&] {
+    double largest = 0;
+    for (const Molecule& u : gas.m)
+      largest = std::max(largest, norm2({u.v[0] - mean[0], u.v[1] - mean[1], u.v[2] - mean[2]}));
+    return 2.0 * std::sqrt(largest);
+  };
+  AcceptanceBound bound{p.initial_g_max > 0 ? p.initial_g_max
+                        : heated            ? 6.0 * std::sqrt(2.0 * T_start)
+                                            : noise_free_bound()};
   double carry = 0;
   const std::int64_t steps = std::llround(p.time / p.dt);
   const std::int64_t burn_steps = std::llround(p.burn_in / p.dt);
