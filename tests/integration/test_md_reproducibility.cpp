@@ -76,13 +76,14 @@ TEST(Reproducibility, OneAndTwoThreadsGiveIdenticalOutput) {
   EXPECT_GT(one.size(), 1000u);
 }
 
-TEST(Reproducibility, ResumeFromACheckpointIsBitwiseIdentical) {
-  const scene::Scene s = scene::parse_scene(kScene, "test");
+// A run stopped at an odd step and resumed from its checkpoint ends in the bits of a run straight
+// through, outputs and all.
+static void expect_resume_is_bitwise(const scene::Scene& s, const std::string& tag) {
   omp_set_num_threads(2);
-  md::Simulation straight(s, fresh_dir("straight"));
+  md::Simulation straight(s, fresh_dir("straight" + tag));
   straight.run(nullptr);
 
-  const std::string dir = fresh_dir("interrupted");
+  const std::string dir = fresh_dir("interrupted" + tag);
   md::prepare_run_directory(dir, scene::to_toml(s));
   {
     // Stop at an odd step, between observer samples and neighbour-list builds, as a signal would.
@@ -97,10 +98,24 @@ TEST(Reproducibility, ResumeFromACheckpointIsBitwiseIdentical) {
   EXPECT_TRUE(same_bits(resumed.engine().particles(), straight.engine().particles()));
   EXPECT_EQ(resumed.engine().friction_work(), straight.engine().friction_work());
   resumed.write_outputs();
-  const std::string straight_dir = fresh_dir("straight_out");
+  const std::string straight_dir = fresh_dir("straight_out" + tag);
   for (const auto& o : straight.observers()) o->write(straight_dir);
   for (const char* f : {"thermo.csv", "sonine.csv", "msd.csv", "vdf.csv", "tagged.csv"})
     EXPECT_EQ(io::read_file(dir + "/" + f), io::read_file(straight_dir + "/" + f)) << f;
+}
+
+TEST(Reproducibility, ResumeFromACheckpointIsBitwiseIdentical) {
+  expect_resume_is_bitwise(scene::parse_scene(kScene, "test"), "");
+}
+
+// The same without friction and heating, where the engine fuses half-kicks between events: the
+// stop at step 1237 falls between observer samples, and the checkpoint holds whole-step
+// velocities.
+TEST(Reproducibility, ResumeOfFusedConservativeStepsIsBitwiseIdentical) {
+  scene::Scene s = scene::parse_scene(kScene, "test");
+  s.friction.reset();
+  s.heating.reset();
+  expect_resume_is_bitwise(s, "_conservative");
 }
 
 TEST(Scenes, WithoutFrictionOrHeatingNoFrictionOrRngCodeRuns) {
