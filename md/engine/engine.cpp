@@ -13,9 +13,8 @@ template <class Law>
 class PairForceWith final : public PairForce {
  public:
   PairForceWith(ShellPotential shell, Law law) : shell_(shell), law_(law) {}
-  CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box,
-                      bool forces_are_zero) const override {
-    return compute_pair_forces(p, list, box, shell_, law_, forces_are_zero);
+  CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box) const override {
+    return compute_pair_forces(p, list, box, shell_, law_);
   }
   const char* name() const override { return Law::kName; }
 
@@ -25,6 +24,8 @@ class PairForceWith final : public PairForce {
 };
 
 }  // namespace
+
+static void zero_forces(Particles& p, std::size_t begin, std::size_t end);
 
 std::unique_ptr<PairForce> make_pair_force(const Physics& physics) {
   if (physics.mu && *physics.mu > 0.0)
@@ -37,7 +38,8 @@ Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first
     : Engine(NoSetup{}, std::move(particles), box, physics) {
   step_ = first_step;
   list_.rebuild(particles_, box_);
-  compute_forces(/*forces_are_zero=*/false);
+  zero_forces(particles_, 0, particles_.size());
+  compute_forces();
   if (particles_.has_friction_forces()) pending_friction_work_ = next_kick_friction_work();
 }
 
@@ -78,8 +80,8 @@ std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
   return e;
 }
 
-void Engine::compute_forces(bool forces_are_zero) {
-  const CoreOverlap overlap = force_->compute(particles_, list_, box_, forces_are_zero);
+void Engine::compute_forces() {
+  const CoreOverlap overlap = force_->compute(particles_, list_, box_);
   if (overlap.found) {
     const double T = 2.0 * kinetic_energy() / 3.0;
     throw NumericalError(fmt::format(
@@ -233,6 +235,14 @@ static bool kick_and_drift(Particles& p, double h, const NeighborList& list, con
   return moved_far;
 }
 
+// The second half-kick of a step without friction or heating, as a pass of its own.
+static void second_half_kick(Particles& p, double h) {
+  const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < chunks; ++c)
+    half_kick(p, h, c * kChunk, std::min(n, (c + 1) * kChunk));
+}
+
 void Engine::run_steps(std::int64_t n) {
   if (n <= 0) return;
   if (!heating_ && !particles_.has_friction_forces()) return advance_conservative(n);
@@ -252,15 +262,11 @@ void Engine::advance_conservative(std::int64_t n) {
   for (std::int64_t k = 1;; ++k) {
     if (rebuild) list_.rebuild(particles_, box_);
     ++step_;
-    compute_forces(/*forces_are_zero=*/true);
+    compute_forces();
     if (k == n) break;
     rebuild = kick_and_drift<2>(particles_, half, list_, box, dt);
   }
-  Particles& p = particles_;
-  const std::size_t size = p.size(), chunks = (size + kChunk - 1) / kChunk;
-#pragma omp parallel for schedule(static)
-  for (std::size_t c = 0; c < chunks; ++c)
-    half_kick(p, half, c * kChunk, std::min(size, (c + 1) * kChunk));
+  second_half_kick(particles_, half);
 }
 
 template <bool kFriction>
@@ -273,7 +279,7 @@ void Engine::advance() {
   }
   if (kick_and_drift(particles_, half, list_, box, dt)) list_.rebuild(particles_, box_);
   ++step_;
-  compute_forces(/*forces_are_zero=*/true);
+  compute_forces();
   Particles& p = particles_;
   const SecondHalfKick<kFriction> kick{p, half};
   constexpr std::size_t kSums = SecondHalfKick<kFriction>::kSums;
@@ -290,11 +296,8 @@ void Engine::advance() {
           }
         });
     book_friction_work(sums, {0.0, 0.0, 0.0});
-  } else {  // not reached: run_steps gives unheated, frictionless engines to advance_conservative
-    const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
-#pragma omp parallel for schedule(static)
-    for (std::size_t c = 0; c < chunks; ++c)
-      half_kick(p, half, c * kChunk, std::min(n, (c + 1) * kChunk));
+  } else {  // run_steps gives unheated, frictionless engines to advance_conservative instead
+    second_half_kick(p, half);
   }
 }
 

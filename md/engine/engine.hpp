@@ -39,8 +39,8 @@ struct Physics {
 class PairForce {
  public:
   virtual ~PairForce() = default;
-  virtual CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box,
-                              bool forces_are_zero) const = 0;
+  // Adds the pair forces to zeroed forces.
+  virtual CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box) const = 0;
   virtual const char* name() const = 0;
 };
 
@@ -106,7 +106,7 @@ class Engine {
   template <bool kFriction>
   void advance();
   void advance_conservative(std::int64_t n);
-  void compute_forces(bool forces_are_zero);
+  void compute_forces();  // into zeroed forces
   void book_friction_work(const std::array<double, 5>& sums,
                           const std::array<double, 3>& mean_removed);
   double next_kick_friction_work() const;

@@ -185,19 +185,18 @@ void run_in_turn(std::size_t first, std::size_t last, bool upward, Run&& run) {
   }
 }
 
-// `forces_are_zero`: the caller has zeroed the forces (the engine does it in the first half-kick's
-// pass, the last to read the old ones), so this call does not.
+// Adds the pair forces to forces the caller has zeroed (the engine does it in the first
+// half-kick's pass, the last to read the old ones, and before its first force call).
 template <class Law>
 CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Box& box,
-                                const ShellPotential& shell, const Law& law,
-                                bool forces_are_zero = false) {
+                                const ShellPotential& shell, const Law& law) {
   const std::size_t n = p.size();
   const PairArrays a = PairArrays::of<Law>(p);
   const std::vector<std::size_t>& slab = list.slabs();
   const std::size_t slabs = slab.size() - 1;
   // The slabs take their turns in the three phases (neighbor_list.hpp), with no barrier between
-  // phases: each thread runs a contiguous run of slabs (about the particles it zeroed, and that
-  // it kicks and drifts, so the forces' cache lines stay with it), and a slab waits only for
+  // phases: each thread runs a contiguous run of slabs (about the particles that it kicks,
+  // zeroes and drifts, so the forces' cache lines stay with it), and a slab waits only for
   // the earlier-phase slabs it shares particles with. Each particle's force thus
   // receives its terms in the phase order whatever the thread count, and a thread is not held
   // up by the whole phase: with 27 slabs (N = 32000, phi = 0.40) a barrier per phase left one
@@ -216,13 +215,6 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
   constexpr std::size_t kParallelFrom = 1024;
 #pragma omp parallel reduction(|| : overlap) if (n >= kParallelFrom)
   {
-    if (!forces_are_zero) {
-#pragma omp for schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        a.fx[i] = 0.0, a.fy[i] = 0.0, a.fz[i] = 0.0;
-        if constexpr (Law::kUsesVelocity) a.ffx[i] = 0.0f, a.ffy[i] = 0.0f, a.ffz[i] = 0.0f;
-      }  // the loop's end is a barrier: every force is zero before any slab adds to it
-    }
     const auto threads = static_cast<std::size_t>(omp_get_num_threads());
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t first = slabs * t / threads, last = slabs * (t + 1) / threads;
