@@ -54,10 +54,21 @@ LawResult judge(std::string law, std::string group, double measured, double erro
   return r;
 }
 
-// Mean and standard error over seeds of a per-run value (block error for a single run).
-kinetic::Estimate over_seeds(const std::vector<double>& values, double single_run_error) {
-  if (values.size() >= 2) return kinetic::mean_and_error(values);
-  return {values.front(), single_run_error};
+// A per-run value (each run's own error from its blocks or fit) measured over seeds: their mean,
+// and the larger of two errors for it, the seeds' spread and the runs' own errors pooled,
+// sqrt(sum e_i^2) / n. The spread alone is an estimate of few degrees of freedom: with the
+// quick campaign's two seeds (one degree) it came out 4 to 10 times below the runs' block errors
+// in one realisation of the three xi, and the chi-square test of a constant a2 across xi then
+// failed at p = 8e-11 while the values agreed within 1.5 of their pooled errors.
+kinetic::Estimate over_seeds(const std::vector<double>& values,
+                             const std::vector<double>& run_errors) {
+  double pooled = 0.0;
+  for (double e : run_errors) pooled += e * e;
+  pooled = std::sqrt(pooled) / static_cast<double>(run_errors.size());
+  if (values.size() < 2) return {values.front(), pooled};
+  kinetic::Estimate spread = kinetic::mean_and_error(values);
+  spread.error = std::max(spread.error, pooled);
+  return spread;
 }
 
 const std::vector<double>& col(const io::Columns& c, const char* name) {
@@ -78,20 +89,19 @@ std::map<std::string, CoolingReference> cooling_references(const std::vector<Ens
   std::map<std::string, CoolingReference> refs;
   for (const Ensemble& e : ensembles) {
     if (e.heated() || e.mu() == 0) continue;
-    std::vector<double> ks, taus;
-    double k_fit_error = 0;
+    std::vector<double> ks, k_errors, taus;
     for (const RunData* r : e.runs) {
       const auto& t = col(r->thermo, "t");
       const auto& T = col(r->thermo, "T");
       const kinetic::CoolingFit kf = kinetic::fit_cooling_constant(t, T);
-      ks.push_back(kf.k), k_fit_error = kf.k_error;
+      ks.push_back(kf.k), k_errors.push_back(kf.k_error);
       for (std::size_t i = 0; i < T.size(); ++i)
         if (T[i] <= 0.1 * T[0]) {
           taus.push_back(t[i]);
           break;
         }
     }
-    const auto k = over_seeds(ks, k_fit_error);
+    const auto k = over_seeds(ks, k_errors);
     double tau = 0;
     for (double x : taus) tau += x / taus.size();
     refs[state_key(e)] = {k.value, k.error, tau};
@@ -104,10 +114,10 @@ SteadyState steady_state(const Ensemble& e) {
   const double from = 0.5 * end_time(e), to = end_time(e);
   std::vector<double> T, D, a2, a3, a4, ts;
   std::vector<LogSlopeCurve> slopes;  // per run: its t_s, and the noise of the mean's beta
-  double T_block = 0, D_fit = 0, a2_block = 0, a3_block = 0, a4_block = 0;
+  std::vector<double> T_errors, D_errors, a2_errors, a3_errors, a4_errors;  // each run's own
   for (const RunData* r : e.runs) {
     const WindowMean m = window_mean(col(r->thermo, "t"), col(r->thermo, "T"), from, to);
-    T.push_back(m.mean), T_block = m.error;
+    T.push_back(m.mean), T_errors.push_back(m.error);
     slopes.push_back(log_slope_curve(col(r->thermo, "t"), col(r->thermo, "T")));
     ts.push_back(crossover_time(slopes.back()));
     if (!r->msd.empty()) {
@@ -117,7 +127,7 @@ SteadyState steady_state(const Ensemble& e) {
           x.push_back(col(r->msd, "t")[i]), y.push_back(col(r->msd, "msd")[i]);
       if (x.size() >= 3) {
         const LineFit f = fit_line(x, y);
-        D.push_back(f.slope / 6.0), D_fit = f.slope_error / 6.0;
+        D.push_back(f.slope / 6.0), D_errors.push_back(f.slope_error / 6.0);
       }
     }
     if (!r->sonine.empty()) {
@@ -126,18 +136,18 @@ SteadyState steady_state(const Ensemble& e) {
       const WindowMean w3 = window_mean(t, col(r->sonine, "a3"), from, to, 5);
       const WindowMean w4 = window_mean(t, col(r->sonine, "a4"), from, to, 5);
       a2.push_back(w2.mean), a3.push_back(w3.mean), a4.push_back(w4.mean);
-      a2_block = w2.error, a3_block = w3.error, a4_block = w4.error;
+      a2_errors.push_back(w2.error), a3_errors.push_back(w3.error), a4_errors.push_back(w4.error);
     }
   }
-  const auto eT = over_seeds(T, T_block);
+  const auto eT = over_seeds(T, T_errors);
   s.T = eT.value, s.T_error = eT.error;
   if (!D.empty()) {
-    const auto eD = over_seeds(D, D_fit);
+    const auto eD = over_seeds(D, D_errors);
     s.D = eD.value, s.D_error = eD.error, s.has_msd = true;
   }
   if (!a2.empty()) {
-    const auto e2 = over_seeds(a2, a2_block), e3 = over_seeds(a3, a3_block),
-               e4 = over_seeds(a4, a4_block);
+    const auto e2 = over_seeds(a2, a2_errors), e3 = over_seeds(a3, a3_errors),
+               e4 = over_seeds(a4, a4_errors);
     s.a2 = e2.value, s.a2_error = e2.error, s.a3 = e3.value, s.a3_error = e3.error, s.a4 = e4.value,
     s.a4_error = e4.error, s.has_sonine = true;
   }
@@ -184,17 +194,16 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
   for (const auto& [key, ref] : references) k_by_state[key] = ref.k;
   for (const Ensemble& e : ensembles) {
     if (e.heated() || e.mu() == 0) continue;
-    std::vector<double> alphas;
-    double alpha_fit_error = 0;
+    std::vector<double> alphas, alpha_errors;
     for (const RunData* r : e.runs) {
       std::vector<double> t, ratio;
       const auto& tt = col(r->thermo, "t");
       const auto& T = col(r->thermo, "T");
       for (std::size_t i = 1; i < tt.size(); ++i) t.push_back(tt[i]), ratio.push_back(T[i] / T[0]);
       const HaffFit h = fit_haff(t, ratio);
-      alphas.push_back(h.alpha), alpha_fit_error = h.alpha_error;
+      alphas.push_back(h.alpha), alpha_errors.push_back(h.alpha_error);
     }
-    const auto alpha = over_seeds(alphas, alpha_fit_error);
+    const auto alpha = over_seeds(alphas, alpha_errors);
     out.push_back(judge("haff_cooling_exponent", e.label, alpha.value, alpha.error, 2.0,
                         kHaffAllowance,
                         "fit of T/T0 = (1 + t/t0)^-alpha over the whole free-cooling run"));
@@ -236,17 +245,16 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
   for (const Heated& h : heated) {
     const Ensemble& e = *h.e;
     // Stationarity: third against fourth quarter of the run.
-    std::vector<double> q3, q4;
+    std::vector<double> q3, q4, q3_errors, q4_errors;
     for (const RunData* r : e.runs) {
-      q3.push_back(window_mean(col(r->thermo, "t"), col(r->thermo, "T"), 0.5 * end_time(e),
-                               0.75 * end_time(e))
-                       .mean);
-      q4.push_back(
-          window_mean(col(r->thermo, "t"), col(r->thermo, "T"), 0.75 * end_time(e), end_time(e))
-              .mean);
+      const auto& t = col(r->thermo, "t");
+      const auto& T = col(r->thermo, "T");
+      const WindowMean third = window_mean(t, T, 0.5 * end_time(e), 0.75 * end_time(e));
+      const WindowMean fourth = window_mean(t, T, 0.75 * end_time(e), end_time(e));
+      q3.push_back(third.mean), q3_errors.push_back(third.error);
+      q4.push_back(fourth.mean), q4_errors.push_back(fourth.error);
     }
-    const auto a = over_seeds(q3, h.s.T_error * std::sqrt(2.0)),
-               b = over_seeds(q4, h.s.T_error * std::sqrt(2.0));
+    const auto a = over_seeds(q3, q3_errors), b = over_seeds(q4, q4_errors);
     out.push_back(judge("stationarity", e.label, b.value / a.value - 1,
                         std::hypot(a.error, b.error) / a.value, 0.0, kStationarityAllowance,
                         "T in the last quarter against the third quarter"));
