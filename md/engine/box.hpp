@@ -11,12 +11,12 @@ struct Box {
 
   explicit Box(double edge = 1.0) : L(edge), inv_L(1.0 / edge) {}
 
-  // Minimum-image separation component; valid for |d| < 1.5 L, which holds for any two wrapped
-  // coordinates.
+  // Minimum-image separation component; valid for |d| < 1.5 L, which holds for any two
+  // coordinates within half the skin of [0, L) (the engine's positions between list builds).
   double minimum_image(double d) const { return d - L * std::nearbyint(d * inv_L); }
 
-  // Wraps x into [0, L) after a move of less than one box length (a step): compares, no floor,
-  // and no branches, so that the drift loop vectorises.
+  // Wraps x into [0, L) after a move of less than one box length (the list builds' wrap of
+  // positions that have drifted since the last): compares, no floor, no branches.
   int wrap_step(double& x) const {
     const bool up = x >= L, down = x < 0;
     x = up ? x - L : down ? x + L : x;

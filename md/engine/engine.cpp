@@ -178,19 +178,20 @@ struct SecondHalfKick {
 
 }  // namespace
 
-// x += dt v for particles [begin, end), wrapped, and whether one of them has moved farther than
-// the list's trigger distance since its last build.
-static bool drift(Particles& p, const NeighborList& list, const Box& box, double dt,
-                  std::size_t begin, std::size_t end) {
+// x += dt v for particles [begin, end), and whether one of them has moved farther than the
+// list's trigger distance since its last build. The positions are not wrapped here but at each
+// rebuild (NeighborList::rebuild): between builds a particle moves less than half the skin, so
+// it stays within skin/2 of [0, L), which every minimum image allows, and its displacement
+// needs no image. That keeps the image counters and the wrap out of the hottest streaming pass
+// (at phi = 0.10 the drift was a fifth of a step).
+static bool drift(Particles& p, const NeighborList& list, double dt, std::size_t begin,
+                  std::size_t end) {
   const double* __restrict vx = p.vx.data();
   const double* __restrict vy = p.vy.data();
   const double* __restrict vz = p.vz.data();
   double* __restrict x = p.x.data();
   double* __restrict y = p.y.data();
   double* __restrict z = p.z.data();
-  std::int32_t* __restrict ix = p.ix.data();
-  std::int32_t* __restrict iy = p.iy.data();
-  std::int32_t* __restrict iz = p.iz.data();
   const double* __restrict x0 = list.reference_x().data();
   const double* __restrict y0 = list.reference_y().data();
   const double* __restrict z0 = list.reference_z().data();
@@ -201,12 +202,7 @@ static bool drift(Particles& p, const NeighborList& list, const Box& box, double
     x[i] += dt * vx[i];
     y[i] += dt * vy[i];
     z[i] += dt * vz[i];
-    ix[i] += box.wrap_step(x[i]);
-    iy[i] += box.wrap_step(y[i]);
-    iz[i] += box.wrap_step(z[i]);
-    const double dx = box.minimum_image(x[i] - x0[i]);
-    const double dy = box.minimum_image(y[i] - y0[i]);
-    const double dz = box.minimum_image(z[i] - z0[i]);
+    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
     moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
   }
   return moved_far != 0;
@@ -221,8 +217,7 @@ constexpr std::size_t kChunk = 256;
 // same operations per particle as separate loops, so the same bits: at low density these
 // streaming passes, not the forces, are most of a step). Returns whether a rebuild is due.
 template <int kKicks = 1>
-static bool kick_and_drift(Particles& p, double h, const NeighborList& list, const Box& box,
-                           double dt) {
+static bool kick_and_drift(Particles& p, double h, const NeighborList& list, double dt) {
   const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
   bool moved_far = false;
 #pragma omp parallel for schedule(static) reduction(|| : moved_far)
@@ -230,7 +225,7 @@ static bool kick_and_drift(Particles& p, double h, const NeighborList& list, con
     const std::size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
     half_kick<kKicks>(p, h, begin, end);
     zero_forces(p, begin, end);
-    moved_far = drift(p, list, box, dt, begin, end) || moved_far;
+    moved_far = drift(p, list, dt, begin, end) || moved_far;
   }
   return moved_far;
 }
@@ -257,14 +252,13 @@ void Engine::run_steps(std::int64_t n) {
 // pass of the next step's first.
 void Engine::advance_conservative(std::int64_t n) {
   const double dt = physics_.dt, half = 0.5 * dt;
-  const Box box = box_;
-  bool rebuild = kick_and_drift<1>(particles_, half, list_, box, dt);
+  bool rebuild = kick_and_drift<1>(particles_, half, list_, dt);
   for (std::int64_t k = 1;; ++k) {
     if (rebuild) list_.rebuild(particles_, box_);
     ++step_;
     compute_forces();
     if (k == n) break;
-    rebuild = kick_and_drift<2>(particles_, half, list_, box, dt);
+    rebuild = kick_and_drift<2>(particles_, half, list_, dt);
   }
   second_half_kick(particles_, half);
 }
@@ -272,12 +266,11 @@ void Engine::advance_conservative(std::int64_t n) {
 template <bool kFriction>
 void Engine::advance() {
   const double dt = physics_.dt, half = 0.5 * dt;
-  const Box box = box_;
   if constexpr (kFriction) {  // the first half-kick's friction work, booked ahead
     friction_work_ += pending_friction_work_;
     pending_friction_work_ = 0.0;
   }
-  if (kick_and_drift(particles_, half, list_, box, dt)) list_.rebuild(particles_, box_);
+  if (kick_and_drift(particles_, half, list_, dt)) list_.rebuild(particles_, box_);
   ++step_;
   compute_forces();
   Particles& p = particles_;

@@ -41,6 +41,15 @@ void NeighborList::bin(const Particles& p, const Box& box) {
 }
 
 void NeighborList::rebuild(Particles& p, const Box& box) {
+  // The drift leaves the positions unwrapped between builds (within half the skin of the box):
+  // they are wrapped here, and the images they cross are counted.
+  const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) if (n >= 4096)
+  for (std::size_t i = 0; i < n; ++i) {
+    p.ix[i] += box.wrap_step(p.x[i]);
+    p.iy[i] += box.wrap_step(p.y[i]);
+    p.iz[i] += box.wrap_step(p.z[i]);
+  }
   bin(p, box);
   p.permute(grid_.order);  // counting sort by cell: now particle k lives in cell order
   // The order is now the identity, which the fill is told instead of reading (and the memory

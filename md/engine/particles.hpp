@@ -10,7 +10,9 @@
 namespace granular::md {
 
 struct Particles {
-  std::vector<double> x, y, z;           // wrapped positions in [0, L)
+  // Positions, wrapped into [0, L) at each list build; between builds a particle moves less
+  // than half the skin, so it lies within that of the box.
+  std::vector<double> x, y, z;
   std::vector<double> vx, vy, vz;        // velocities
   std::vector<double> fx, fy, fz;        // forces (mass m = 1, so also accelerations)
   std::vector<std::int32_t> ix, iy, iz;  // periodic images crossed, for unwrapped positions

@@ -18,10 +18,16 @@ std::string format_xyz(const md::Particles& p, const md::Box& box, double time, 
       "{}\nLattice=\"{} 0 0 0 {} 0 0 0 {}\" Properties=species:S:1:pos:R:3:velo:R:3 "
       "Time={} pbc=\"T T T\"\n",
       p.size(), box.L, box.L, box.L, time);
+  // The engine wraps positions at its list builds only (between them they may lie up to half
+  // the skin outside [0, L)): the wrapped output wraps a copy.
+  auto wrapped = [&box](double c) {
+    box.wrap(c);
+    return c;
+  };
   for (std::size_t i : by_tag) {
-    const double x = unwrapped ? p.x[i] + p.ix[i] * box.L : p.x[i];
-    const double y = unwrapped ? p.y[i] + p.iy[i] * box.L : p.y[i];
-    const double z = unwrapped ? p.z[i] + p.iz[i] * box.L : p.z[i];
+    const double x = unwrapped ? p.x[i] + p.ix[i] * box.L : wrapped(p.x[i]);
+    const double y = unwrapped ? p.y[i] + p.iy[i] * box.L : wrapped(p.y[i]);
+    const double z = unwrapped ? p.z[i] + p.iz[i] * box.L : wrapped(p.z[i]);
     out += fmt::format("G {} {} {} {} {} {}\n", x, y, z, p.vx[i], p.vy[i], p.vz[i]);
   }
   return out;

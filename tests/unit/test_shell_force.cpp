@@ -122,6 +122,65 @@ TEST(PairKernel, MatchesTheReferenceAcrossFacesEdgesAndCorners) {
   expect_kernel_matches_reference(p, box, 0.1);
 }
 
+// The engine wraps positions only at its list builds, so between builds a particle near a face
+// lies up to half the skin (plus a step) outside [0, L). Its forces must still be the
+// minimum-image forces of the wrapped positions, and its unwrapped path x + ix L continuous
+// across the builds that wrap it. A gas at T = 4 crosses the faces often.
+TEST(PairKernel, MatchesTheReferenceWhilePositionsLieOutsideTheBox) {
+  const md::Box box(9.0);
+  md::Physics physics;
+  md::Engine engine(fixtures::random_gas(300, box, 1.01, 4.0, 5), box, physics);
+  // A step moves a particle by less than 0.05 (|v| < 100; the random gas starts with the shells
+  // compressed), where a wrap booked wrongly would show a jump of L = 9.
+  const double step_move = 0.05, slack = 0.5 * physics.skin + step_move;
+  auto unwrapped = [&box](const md::Particles& p) {  // by tag: a build re-sorts the particles
+    std::vector<double> u(3 * p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const auto t = static_cast<std::size_t>(p.tag[i]);
+      u[3 * t] = p.x[i] + p.ix[i] * box.L;
+      u[3 * t + 1] = p.y[i] + p.iy[i] * box.L;
+      u[3 * t + 2] = p.z[i] + p.iz[i] * box.L;
+    }
+    return u;
+  };
+  int compared = 0, builds_crossed = 0;
+  std::vector<double> before = unwrapped(engine.particles());
+  for (int step = 0; step < 3000; ++step) {
+    const std::int64_t builds = engine.neighbor_list().builds();
+    engine.step();
+    const md::Particles& p = engine.particles();
+    const std::vector<double> after = unwrapped(p);
+    for (std::size_t k = 0; k < after.size(); ++k)
+      ASSERT_LT(std::abs(after[k] - before[k]), step_move)
+          << "step " << step << ", coordinate " << k;
+    before = after;
+    builds_crossed += engine.neighbor_list().builds() > builds;
+    std::size_t outside = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (double c : {p.x[i], p.y[i], p.z[i]}) {
+        ASSERT_GT(c, -slack);
+        ASSERT_LT(c, box.L + slack);
+        outside += c < 0 || c >= box.L;
+      }
+    if (outside == 0 || step % 100 != 0) continue;
+    md::Particles wrapped = p;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      box.wrap(wrapped.x[i]), box.wrap(wrapped.y[i]), box.wrap(wrapped.z[i]);
+    std::vector<double> ref, ref_friction;
+    reference_forces(wrapped, box, physics.shell, 0.0, physics.dt, ref, ref_friction);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double scale =
+          1.0 + std::abs(ref[3 * i]) + std::abs(ref[3 * i + 1]) + std::abs(ref[3 * i + 2]);
+      ASSERT_NEAR(p.fx[i], ref[3 * i], 1e-11 * scale) << "step " << step;
+      ASSERT_NEAR(p.fy[i], ref[3 * i + 1], 1e-11 * scale) << "step " << step;
+      ASSERT_NEAR(p.fz[i], ref[3 * i + 2], 1e-11 * scale) << "step " << step;
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 10) << "too few states with particles outside the box";
+  EXPECT_GE(builds_crossed, 10) << "too few builds to test the wrap";
+}
+
 TEST(PairKernel, FrictionObeysNewtonsThirdLaw) {
   const md::Box box(9.0);
   md::Physics physics;
