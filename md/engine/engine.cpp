@@ -1,6 +1,8 @@
 #include "engine.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -37,7 +39,7 @@ std::unique_ptr<PairForce> make_pair_force(const Physics& physics) {
 Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first_step)
     : Engine(NoSetup{}, std::move(particles), box, physics) {
   step_ = first_step;
-  list_.rebuild(particles_, box_);
+  rebuild_list();
   zero_forces(particles_, 0, particles_.size());
   compute_forces();
   if (particles_.has_friction_forces()) pending_friction_work_ = next_kick_friction_work();
@@ -78,6 +80,11 @@ std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
   e->list_.restore(e->particles_, box, std::move(saved.list_x), std::move(saved.list_y),
                    std::move(saved.list_z));
   return e;
+}
+
+void Engine::rebuild_list() {
+  list_.rebuild(particles_, box_);
+  travelled_ = 0.0;
 }
 
 void Engine::compute_forces() {
@@ -178,12 +185,13 @@ struct SecondHalfKick {
 
 }  // namespace
 
-// x += dt v for particles [begin, end), and whether one of them has moved farther than the
-// list's trigger distance since its last build. The positions are not wrapped here but at each
-// rebuild (NeighborList::rebuild): between builds a particle moves less than half the skin, so
-// it stays within skin/2 of [0, L), which every minimum image allows, and its displacement
-// needs no image. That keeps the image counters and the wrap out of the hottest streaming pass
-// (at phi = 0.10 the drift was a fifth of a step).
+// x += dt v for particles [begin, end); with kTest, also whether one of them has moved farther
+// than the list's trigger distance since its last build. The positions are not wrapped here but
+// at each rebuild (NeighborList::rebuild): between builds a particle moves less than half the
+// skin, so it stays within skin/2 of [0, L), which every minimum image allows, and its
+// displacement needs no image. That keeps the image counters and the wrap out of the hottest
+// streaming pass (at phi = 0.10 the drift was a fifth of a step).
+template <bool kTest>
 static bool drift(Particles& p, const NeighborList& list, double dt, std::size_t begin,
                   std::size_t end) {
   const double* __restrict vx = p.vx.data();
@@ -202,10 +210,23 @@ static bool drift(Particles& p, const NeighborList& list, double dt, std::size_t
     x[i] += dt * vx[i];
     y[i] += dt * vy[i];
     z[i] += dt * vz[i];
-    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-    moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
+    if constexpr (kTest) {
+      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+      moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
+    }
   }
   return moved_far != 0;
+}
+
+static double largest_speed2(const Particles& p, std::size_t begin, std::size_t end) {
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  double v2max = 0.0;
+#pragma omp simd reduction(max : v2max)
+  for (std::size_t i = begin; i < end; ++i)
+    v2max = std::max(v2max, vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
+  return v2max;
 }
 
 // Particles per chunk of the fused passes: small enough that a chunk's velocities are still in
@@ -216,17 +237,36 @@ constexpr std::size_t kChunk = 256;
 // drift and the list's displacement test in one pass over the particles (chunk by chunk; the
 // same operations per particle as separate loops, so the same bits: at low density these
 // streaming passes, not the forces, are most of a step). Returns whether a rebuild is due.
+//
+// `travelled` bounds how far any particle has moved since the last build: each step adds dt
+// times that step's largest speed, and the drift's rounding. A chunk whose own largest speed
+// keeps the bound below the trigger distance cannot trigger, and skips the test: its
+// reference positions, a quarter of the pass's reads, stay in memory. The bound is tight in a
+// dilute gas, whose fastest particle is the one that triggers: at phi = 0.10 the test runs in
+// the last steps before each build only, and the rebuilds come at the same steps.
 template <int kKicks = 1>
-static bool kick_and_drift(Particles& p, double h, const NeighborList& list, double dt) {
+static bool kick_and_drift(Particles& p, double h, const NeighborList& list, const Box& box,
+                           double dt, double& travelled) {
   const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
+  // Below the trigger by more than the rounding of |x - x0|^2 (a few ulps).
+  const double untested = std::sqrt(list.trigger_distance2()) * (1.0 - 1e-12);
+  const double before = travelled;
   bool moved_far = false;
-#pragma omp parallel for schedule(static) reduction(|| : moved_far)
+  double v2max = 0.0;
+#pragma omp parallel for schedule(static) reduction(|| : moved_far) reduction(max : v2max)
   for (std::size_t c = 0; c < chunks; ++c) {
     const std::size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
     half_kick<kKicks>(p, h, begin, end);
+    const double chunk_v2max = largest_speed2(p, begin, end);
+    v2max = std::max(v2max, chunk_v2max);
     zero_forces(p, begin, end);
-    moved_far = drift(p, list, dt, begin, end) || moved_far;
+    if (before + dt * std::sqrt(chunk_v2max) < untested)
+      drift<false>(p, list, dt, begin, end);
+    else
+      moved_far = drift<true>(p, list, dt, begin, end) || moved_far;
   }
+  // Each coordinate's addition rounds by at most half an ulp of |x| < 2 L.
+  travelled = before + dt * std::sqrt(v2max) + 4.0 * box.L * std::numeric_limits<double>::epsilon();
   return moved_far;
 }
 
@@ -252,13 +292,13 @@ void Engine::run_steps(std::int64_t n) {
 // pass of the next step's first.
 void Engine::advance_conservative(std::int64_t n) {
   const double dt = physics_.dt, half = 0.5 * dt;
-  bool rebuild = kick_and_drift<1>(particles_, half, list_, dt);
+  bool rebuild = kick_and_drift<1>(particles_, half, list_, box_, dt, travelled_);
   for (std::int64_t k = 1;; ++k) {
-    if (rebuild) list_.rebuild(particles_, box_);
+    if (rebuild) rebuild_list();
     ++step_;
     compute_forces();
     if (k == n) break;
-    rebuild = kick_and_drift<2>(particles_, half, list_, dt);
+    rebuild = kick_and_drift<2>(particles_, half, list_, box_, dt, travelled_);
   }
   second_half_kick(particles_, half);
 }
@@ -270,7 +310,7 @@ void Engine::advance() {
     friction_work_ += pending_friction_work_;
     pending_friction_work_ = 0.0;
   }
-  if (kick_and_drift(particles_, half, list_, dt)) list_.rebuild(particles_, box_);
+  if (kick_and_drift(particles_, half, list_, box_, dt, travelled_)) rebuild_list();
   ++step_;
   compute_forces();
   Particles& p = particles_;

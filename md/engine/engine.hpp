@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -102,10 +103,14 @@ class Engine {
   double heating_work_ = 0.0;
   double friction_work_ = 0.0;          // total, through the present state
   double pending_friction_work_ = 0.0;  // the next first half-kick's, booked ahead
+  // A bound on any particle's displacement since the list's last build (kick_and_drift);
+  // unknown after a restore, which therefore tests every particle until the next build.
+  double travelled_ = std::numeric_limits<double>::infinity();
 
   template <bool kFriction>
   void advance();
   void advance_conservative(std::int64_t n);
+  void rebuild_list();
   void compute_forces();  // into zeroed forces
   void book_friction_work(const std::array<double, 5>& sums,
                           const std::array<double, 3>& mean_removed);
