@@ -3,6 +3,7 @@
 #include "range_scan.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -24,15 +25,16 @@ void NeighborList::bin(const Particles& p, const Box& box) {
   const std::size_t cells = static_cast<std::size_t>(per_side) * per_side * per_side;
   grid_.cell_of.resize(n);
   grid_.start.assign(cells + 1, 0);
-  auto cell_index = [&](double c) {
-    return std::min(per_side - 1, static_cast<int>(c * grid_.inv_width));
+  const double inv_width = grid_.inv_width;
+  auto cell_index = [per_side, inv_width](double c) {
+    return std::min(per_side - 1, static_cast<int>(c * inv_width));
   };
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t c = static_cast<std::uint32_t>(
+  std::uint32_t* __restrict cell_of = grid_.cell_of.data();
+#pragma omp parallel for schedule(static) if (n >= 4096)
+  for (std::size_t i = 0; i < n; ++i)
+    cell_of[i] = static_cast<std::uint32_t>(
         (cell_index(p.z[i]) * per_side + cell_index(p.y[i])) * per_side + cell_index(p.x[i]));
-    grid_.cell_of[i] = c;
-    ++grid_.start[c + 1];
-  }
+  for (std::size_t i = 0; i < n; ++i) ++grid_.start[cell_of[i] + 1];
   for (std::size_t c = 0; c < cells; ++c) grid_.start[c + 1] += grid_.start[c];
   grid_.order.resize(n);
   grid_.order_is_identity = false;
@@ -56,8 +58,11 @@ void NeighborList::rebuild(Particles& p, const Box& box) {
   // goes back before it: the fill is the peak). cell_of follows the particles to their slots.
   grid_.order = {};
   grid_.order_is_identity = true;
-  for (std::size_t c = 0; c + 1 < grid_.start.size(); ++c)
-    for (std::uint32_t k = grid_.start[c]; k < grid_.start[c + 1]; ++k) grid_.cell_of[k] = c;
+  const std::size_t cells = grid_.start.size() - 1;
+#pragma omp parallel for schedule(static) if (n >= 4096)
+  for (std::size_t c = 0; c < cells; ++c)
+    for (std::uint32_t k = grid_.start[c]; k < grid_.start[c + 1]; ++k)
+      grid_.cell_of[k] = static_cast<std::uint32_t>(c);
   fill(p, box);
 }
 
@@ -77,9 +82,10 @@ void NeighborList::restore(Particles& p, const Box& box, std::vector<double> x0,
 }
 
 template <class VisitRange>
-void NeighborList::for_each_candidate_range(std::size_t i, VisitRange&& visit) const {
+void NeighborList::for_each_candidate_range(std::uint32_t cell, bool skip_earlier,
+                                            VisitRange&& visit) const {
   const int per_side = grid_.per_side;
-  const int c = static_cast<int>(grid_.cell_of[i]);
+  const int c = static_cast<int>(cell);
   const int cx = c % per_side, cy = (c / per_side) % per_side, cz = c / (per_side * per_side);
   const int reach = per_side >= 3 ? 1 : 0;
   auto wrap = [per_side](int k) { return k < 0 ? k + per_side : k >= per_side ? k - per_side : k; };
@@ -96,21 +102,65 @@ void NeighborList::for_each_candidate_range(std::size_t i, VisitRange&& visit) c
         std::size_t last = first;
         while (dx < reach && row + wrap(cx + dx + 1) == last + 1) ++dx, ++last;
         ++dx;
-        visit(grid_.start[first], grid_.start[last + 1]);
+        if (!skip_earlier || last >= cell) visit(grid_.start[first], grid_.start[last + 1]);
       }
     }
+}
+
+// What a thread's scan keeps from one particle to the next: the candidate runs of the last
+// cell (shared by the cell's particles), and the stencil's rows of cells for the last row of
+// cells: its first cell and, in stencil order, the first cell of each neighbouring row that is
+// not wholly before it.
+struct NeighborList::ScanState {
+  CandidateRuns runs;
+  std::uint32_t runs_cell = ~0u;
+  std::uint32_t row_first = ~0u;
+  std::array<std::uint32_t, 9> rows{};
+  int row_count = 0;
+};
+
+void NeighborList::find_candidate_runs(std::uint32_t cell, bool identity, ScanState& s) const {
+  if (cell == s.runs_cell) return;  // the runs of the last particle's cell
+  s.runs_cell = cell;
+  CandidateRuns& runs = s.runs;
+  runs.clear();
+  auto add = [&runs](std::uint32_t begin, std::uint32_t end) { runs.add(begin, end); };
+  const auto per_side = static_cast<std::uint32_t>(grid_.per_side);
+  // Out of cell order, any run may hold a later particle.
+  if (!identity || per_side < 3) return for_each_candidate_range(cell, identity, add);
+  if (s.row_first == ~0u || cell - s.row_first >= per_side) {  // a new row: its stencil rows
+    s.row_first = cell - cell % per_side;
+    const auto row = static_cast<int>(cell / per_side), side = static_cast<int>(per_side);
+    const int cy = row % side, cz = row / side;
+    auto wrap = [side](int k) { return k < 0 ? k + side : k >= side ? k - side : k; };
+    s.row_count = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy) {
+        const auto first =
+            static_cast<std::uint32_t>((wrap(cz + dz) * side + wrap(cy + dy)) * side);
+        if (first >= s.row_first) s.rows[s.row_count++] = first;  // the rest precede the row
+      }
+  }
+  const std::uint32_t cx = cell - s.row_first;
+  if (cx == 0 || cx + 1 == per_side)  // the row's ends: runs that wrap around
+    return for_each_candidate_range(cell, /*skip_earlier=*/true, add);
+  // Inside the row each stencil row's three cells are one run, and the rows before this one,
+  // half of the stencil, hold only earlier particles: in cell order no later one.
+  for (int r = 0; r < s.row_count; ++r)
+    runs.add(grid_.start[s.rows[r] + cx - 1], grid_.start[s.rows[r] + cx + 2]);
 }
 
 std::size_t NeighborList::sampled_need(const RangeScanInputs& in, std::size_t lo,
                                        std::size_t hi) const {
   constexpr std::size_t kStride = 16;
+  ScanState state;
   std::vector<std::int32_t> scratch;
   std::size_t found = 0, sampled = 0;
-  for (std::size_t i = lo; i < hi; i += kStride, ++sampled)
-    for_each_candidate_range(i, [&](std::uint32_t begin, std::uint32_t end) {
-      if (scratch.size() < end - begin + 8) scratch.resize(end - begin + 8);
-      found += scan_range(in, i, begin, end, scratch.data());
-    });
+  for (std::size_t i = lo; i < hi; i += kStride, ++sampled) {
+    find_candidate_runs(grid_.cell_of[i], in.order_is_identity, state);
+    if (scratch.size() < state.runs.candidates + 8) scratch.resize(state.runs.candidates + 8);
+    found += scan_runs(in, i, state.runs, scratch.data());
+  }
   return sampled == 0 ? 0 : (hi - lo) * found / sampled;
 }
 
@@ -180,17 +230,18 @@ void NeighborList::fill(const Particles& p, const Box& box) {
     std::int32_t* out = list_.get() + region[t];
     std::size_t room = region[t + 1] - region[t], done = 0;
     std::vector<std::int32_t>& spill = overflow[t];
+    ScanState state;
     for (std::size_t i = lo; i < hi; ++i) {
-      for_each_candidate_range(i, [&](std::uint32_t begin, std::uint32_t end) {
-        if (done + (end - begin) + 8 > room) {  // scan_range writes up to 8 beyond its finds
-          // The rest of the block goes to a buffer of its own, the part so far with it.
-          const bool first_spill = spill.empty();
-          spill.resize(std::max(2 * room, done + (end - begin) + 8));
-          if (first_spill) std::copy_n(out, done, spill.data());
-          out = spill.data(), room = spill.size();
-        }
-        done += scan_range(in, i, begin, end, out + done);
-      });
+      find_candidate_runs(grid_.cell_of[i], identity, state);
+      const std::size_t most = state.runs.candidates + 8;  // the scan writes up to 8 beyond
+      if (done + most > room) {
+        // The rest of the block goes to a buffer of its own, the part so far with it.
+        const bool first_spill = spill.empty();
+        spill.resize(std::max(2 * room, done + most));
+        if (first_spill) std::copy_n(out, done, spill.data());
+        out = spill.data(), room = spill.size();
+      }
+      done += scan_runs(in, i, state.runs, out + done);
       offset_[i + 1] = static_cast<std::uint32_t>(done);  // local for now
     }
     used[t] = done;

@@ -75,9 +75,14 @@ class NeighborList {
   std::size_t sampled_need(const struct RangeScanInputs& in, std::size_t lo, std::size_t hi) const;
   // Room for `entries` entries; the old contents are not kept (a fill rewrites them).
   void reserve_discarding(std::size_t entries);
-  // Calls visit(begin, end) for each run of candidate positions in `order` around particle i.
+  // Calls visit(begin, end) for each run of candidate positions in `order` around a cell, in
+  // the stencil's order; with skip_earlier, not for the runs of cells before it.
   template <class VisitRange>
-  void for_each_candidate_range(std::size_t i, VisitRange&& visit) const;
+  void for_each_candidate_range(std::uint32_t cell, bool skip_earlier, VisitRange&& visit) const;
+  // The candidate runs of a cell's particles, into the state (neighbor_list.cpp), kept from the
+  // last call while the cell is the same.
+  struct ScanState;
+  void find_candidate_runs(std::uint32_t cell, bool identity, ScanState& s) const;
 
   double skin_;
   double list_range_;

@@ -2,23 +2,29 @@
 
 namespace granular::md {
 
+// Called by every thread of a team: the gather is shared out among them, the swap done once.
 template <class T>
 static void apply_order(std::vector<T>& a, const std::vector<std::uint32_t>& order,
                         std::vector<T>& scratch) {
-  scratch.resize(a.size());
+#pragma omp for schedule(static)
   for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = a[order[k]];
+#pragma omp single
   a.swap(scratch);
 }
 
 void Particles::permute(const std::vector<std::uint32_t>& order) {
-  std::vector<double> real_scratch;
-  for (auto* a : real_arrays()) apply_order(*a, order, real_scratch);
-  std::vector<std::int32_t> image_scratch;
-  for (auto* a : image_arrays()) apply_order(*a, order, image_scratch);
-  std::vector<float> float_scratch;
-  for (auto* a : friction_arrays()) apply_order(*a, order, float_scratch);
-  std::vector<std::int32_t> tag_scratch;
-  apply_order(tag, order, tag_scratch);
+  // One scratch array per element type, reused: the peak is one array more than the state.
+  std::vector<double> real_scratch(size());
+  std::vector<std::int32_t> int_scratch(size());
+  std::vector<float> float_scratch(has_friction_forces() ? size() : 0);
+  // In parallel: every list build sorts, and done serially it held the second thread idle.
+#pragma omp parallel if (size() >= 4096)
+  {
+    for (auto* a : real_arrays()) apply_order(*a, order, real_scratch);
+    for (auto* a : image_arrays()) apply_order(*a, order, int_scratch);
+    for (auto* a : friction_arrays()) apply_order(*a, order, float_scratch);
+    apply_order(tag, order, int_scratch);
+  }
 }
 
 }  // namespace granular::md

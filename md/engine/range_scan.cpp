@@ -14,6 +14,12 @@
 namespace granular::md {
 namespace {
 
+// In cell order the candidates at positions up to i are particles up to i: none is kept, so
+// they are not scanned (this halves the scan).
+std::uint32_t first_scanned(const RangeScanInputs& in, std::size_t i, std::uint32_t begin) {
+  return in.order_is_identity ? std::max(begin, static_cast<std::uint32_t>(i + 1)) : begin;
+}
+
 [[maybe_unused]] std::uint32_t scan_portable(const RangeScanInputs& in, std::size_t i,
                                              std::uint32_t begin, std::uint32_t end,
                                              std::int32_t* out) {
@@ -35,8 +41,8 @@ namespace {
 // 105593, fixed in GCC 13); the warning is about the header's dummy operands.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_t begin,
-                          std::uint32_t end, std::int32_t* out) {
+std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, const CandidateRuns& runs,
+                          std::int32_t* out) {
   const __m512d L = _mm512_set1_pd(in.box.L), inv_L = _mm512_set1_pd(in.box.inv_L);
   const __m512d range2 = _mm512_set1_pd(in.range2);
   const __m512d xi = _mm512_set1_pd(in.x[i]), yi = _mm512_set1_pd(in.y[i]),
@@ -44,33 +50,37 @@ std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_
   const __m256i self = _mm256_set1_epi32(static_cast<std::int32_t>(i));
   const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
   std::uint32_t m = 0;
-  for (std::uint32_t k = begin; k < end; k += 8) {
-    const std::uint32_t left = end - k;
-    const __mmask8 valid = left >= 8 ? 0xff : static_cast<__mmask8>((1u << left) - 1);
-    __m256i j;
-    __m512d xj, yj, zj;
-    if (in.order_is_identity) {
-      j = _mm256_add_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(k)), lane);
-      xj = _mm512_maskz_loadu_pd(valid, in.x + k);
-      yj = _mm512_maskz_loadu_pd(valid, in.y + k);
-      zj = _mm512_maskz_loadu_pd(valid, in.z + k);
-    } else {
-      j = _mm256_maskz_loadu_epi32(valid, in.order + k);
-      xj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.x, 8);
-      yj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.y, 8);
-      zj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.z, 8);
+  for (int r = 0; r < runs.count; ++r) {
+    const std::uint32_t begin = first_scanned(in, i, runs.begin[r]), end = runs.end[r];
+    for (std::uint32_t k = begin; k < end; k += 8) {
+      const std::uint32_t left = end - k;
+      const __mmask8 valid = left >= 8 ? 0xff : static_cast<__mmask8>((1u << left) - 1);
+      __m256i j;
+      __m512d xj, yj, zj;
+      if (in.order_is_identity) {
+        j = _mm256_add_epi32(_mm256_set1_epi32(static_cast<std::int32_t>(k)), lane);
+        xj = _mm512_maskz_loadu_pd(valid, in.x + k);
+        yj = _mm512_maskz_loadu_pd(valid, in.y + k);
+        zj = _mm512_maskz_loadu_pd(valid, in.z + k);
+      } else {
+        j = _mm256_maskz_loadu_epi32(valid, in.order + k);
+        xj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.x, 8);
+        yj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.y, 8);
+        zj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), valid, j, in.z, 8);
+      }
+      const __m512d dx = minimum_image_lanes(_mm512_sub_pd(xi, xj), L, inv_L);
+      const __m512d dy = minimum_image_lanes(_mm512_sub_pd(yi, yj), L, inv_L);
+      const __m512d dz = minimum_image_lanes(_mm512_sub_pd(zi, zj), L, inv_L);
+      const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)));
+      // Each pair once, in the row of its lower index.
+      const __mmask8 near =
+          _mm512_mask_cmp_pd_mask(valid, r2, range2, _CMP_LT_OQ) & _mm256_cmpgt_epu32_mask(j, self);
+      // Packed in the register, then stored whole (out has room for 8 beyond the candidates): a
+      // compress straight to memory is microcoded on AMD's Zen 4 and several times slower.
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m),
+                          _mm256_maskz_compress_epi32(near, j));
+      m += static_cast<std::uint32_t>(__builtin_popcount(near));
     }
-    const __m512d dx = minimum_image_lanes(_mm512_sub_pd(xi, xj), L, inv_L);
-    const __m512d dy = minimum_image_lanes(_mm512_sub_pd(yi, yj), L, inv_L);
-    const __m512d dz = minimum_image_lanes(_mm512_sub_pd(zi, zj), L, inv_L);
-    const __m512d r2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)));
-    // Each pair once, in the row of its lower index.
-    const __mmask8 near =
-        _mm512_mask_cmp_pd_mask(valid, r2, range2, _CMP_LT_OQ) & _mm256_cmpgt_epu32_mask(j, self);
-    // Packed in the register, then stored whole (out has room for 8 beyond the candidates): a
-    // compress straight to memory is microcoded on AMD's Zen 4 and several times slower.
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + m), _mm256_maskz_compress_epi32(near, j));
-    m += static_cast<std::uint32_t>(__builtin_popcount(near));
   }
   return m;
 }
@@ -79,16 +89,15 @@ std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, std::uint32_
 
 }  // namespace
 
-std::uint32_t scan_range(const RangeScanInputs& in, std::size_t i, std::uint32_t begin,
-                         std::uint32_t end, std::int32_t* out) {
-  // In cell order the candidates at positions up to i are particles up to i: none is kept, so
-  // they are not scanned (this halves the scan).
-  if (in.order_is_identity) begin = std::max(begin, static_cast<std::uint32_t>(i + 1));
-  if (begin >= end) return 0;
+std::uint32_t scan_runs(const RangeScanInputs& in, std::size_t i, const CandidateRuns& runs,
+                        std::int32_t* out) {
 #if GRANULAR_AVX512_SCAN
-  return scan_avx512(in, i, begin, end, out);
+  return scan_avx512(in, i, runs, out);
 #else
-  return scan_portable(in, i, begin, end, out);
+  std::uint32_t m = 0;
+  for (int r = 0; r < runs.count; ++r)
+    m += scan_portable(in, i, first_scanned(in, i, runs.begin[r]), runs.end[r], out + m);
+  return m;
 #endif
 }
 

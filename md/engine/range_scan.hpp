@@ -1,6 +1,6 @@
-// The inner loop of a neighbour-list build: of the candidates at positions [begin, end) of the
-// cell order, append the particles j > i within `range` of particle i, in order (a half list:
-// each pair once, in the row of its lower index).
+// The inner loop of a neighbour-list build: of the candidates in runs of positions of the cell
+// order, append the particles j > i within `range` of particle i, in order (a half list: each
+// pair once, in the row of its lower index).
 // After a rebuild the particles are stored in cell order, so the candidates are consecutive
 // particles and AVX-512 tests eight at a time with plain loads and one compress; the
 // portable loop gives the same list but for pairs within rounding of r = R2 + skin, where the
@@ -24,8 +24,24 @@ struct RangeScanInputs {
   double range2;  // (R2 + skin)^2
 };
 
-// Writes the neighbours to out (room for end - begin + 8 entries) and returns how many.
-std::uint32_t scan_range(const RangeScanInputs& in, std::size_t i, std::uint32_t begin,
-                         std::uint32_t end, std::int32_t* out);
+// A row's candidates: runs [begin, end) of positions in the cell order, in the stencil's order
+// (up to 9 rows of cells, each one run or, where it wraps around the box, two).
+struct CandidateRuns {
+  std::uint32_t begin[18], end[18];
+  int count = 0;
+  std::uint32_t candidates = 0;  // the runs' total length
+  void clear() { count = 0, candidates = 0; }
+  void add(std::uint32_t b, std::uint32_t e) {
+    if (b >= e) return;
+    begin[count] = b, end[count] = e, ++count;
+    candidates += e - b;
+  }
+};
+
+// Writes row i's neighbours among the runs' candidates to out (room for candidates + 8 entries)
+// and returns how many. One call per row, for all its runs: the set-up is paid once, where a
+// call per run had cost more than the scan itself at phi = 0.10 (runs of one or two particles).
+std::uint32_t scan_runs(const RangeScanInputs& in, std::size_t i, const CandidateRuns& runs,
+                        std::int32_t* out);
 
 }  // namespace granular::md
