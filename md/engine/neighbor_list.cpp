@@ -30,7 +30,7 @@ void NeighborList::bin(const Particles& p, const Box& box) {
     return std::min(per_side - 1, static_cast<int>(c * inv_width));
   };
   std::uint32_t* __restrict cell_of = grid_.cell_of.data();
-#pragma omp parallel for schedule(static) if (n >= 4096)
+#pragma omp parallel for schedule(static) if (n >= kParallelPassFrom)
   for (std::size_t i = 0; i < n; ++i)
     cell_of[i] = static_cast<std::uint32_t>(
         (cell_index(p.z[i]) * per_side + cell_index(p.y[i])) * per_side + cell_index(p.x[i]));
@@ -46,7 +46,7 @@ void NeighborList::rebuild(Particles& p, const Box& box) {
   // The drift leaves the positions unwrapped between builds (within half the skin of the box):
   // they are wrapped here, and the images they cross are counted.
   const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (n >= 4096)
+#pragma omp parallel for schedule(static) if (n >= kParallelPassFrom)
   for (std::size_t i = 0; i < n; ++i) {
     p.ix[i] += box.wrap_step(p.x[i]);
     p.iy[i] += box.wrap_step(p.y[i]);
@@ -59,7 +59,7 @@ void NeighborList::rebuild(Particles& p, const Box& box) {
   grid_.order = {};
   grid_.order_is_identity = true;
   const std::size_t cells = grid_.start.size() - 1;
-#pragma omp parallel for schedule(static) if (n >= 4096)
+#pragma omp parallel for schedule(static) if (n >= kParallelPassFrom)
   for (std::size_t c = 0; c < cells; ++c)
     for (std::uint32_t k = grid_.start[c]; k < grid_.start[c + 1]; ++k)
       grid_.cell_of[k] = static_cast<std::uint32_t>(c);

@@ -18,7 +18,7 @@ void Particles::permute(const std::vector<std::uint32_t>& order) {
   std::vector<std::int32_t> int_scratch(size());
   std::vector<float> float_scratch(has_friction_forces() ? size() : 0);
   // In parallel: every list build sorts, and done serially it held the second thread idle.
-#pragma omp parallel if (size() >= 4096)
+#pragma omp parallel if (size() >= kParallelPassFrom)
   {
     for (auto* a : real_arrays()) apply_order(*a, order, real_scratch);
     for (auto* a : image_arrays()) apply_order(*a, order, int_scratch);

@@ -9,6 +9,10 @@
 
 namespace granular::md {
 
+// Particles from which a pass of the list build (the wrap, the binning, the sort) runs in
+// parallel: below, starting the threads costs more than the pass.
+inline constexpr std::size_t kParallelPassFrom = 4096;
+
 struct Particles {
   // Positions, wrapped into [0, L) at each list build; between builds a particle moves less
   // than half the skin, so it lies within that of the box.
