@@ -16,6 +16,20 @@ Estimate mean_and_error(const std::vector<double>& samples) {
   return {mean, std::sqrt(var / (n - 1) / n)};
 }
 
+Estimate mean_over_runs(const std::vector<double>& values, const std::vector<double>& run_errors) {
+  if (values.empty() || values.size() != run_errors.size())
+    throw std::invalid_argument("mean over runs: " + std::to_string(values.size()) +
+                                " values with " + std::to_string(run_errors.size()) +
+                                " errors; one error per run is needed");
+  double pooled = 0.0;
+  for (double e : run_errors) pooled += e * e;
+  pooled = std::sqrt(pooled) / static_cast<double>(run_errors.size());
+  if (values.size() < 2) return {values.front(), pooled};
+  Estimate spread = mean_and_error(values);
+  spread.error = std::max(spread.error, pooled);
+  return spread;
+}
+
 Estimate block_average(const std::vector<double>& series, int blocks) {
   const std::size_t per = series.size() / static_cast<std::size_t>(blocks);
   if (per < 2)

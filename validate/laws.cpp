@@ -54,23 +54,6 @@ LawResult judge(std::string law, std::string group, double measured, double erro
   return r;
 }
 
-// A per-run value (each run's own error from its blocks or fit) measured over seeds: their mean,
-// and the larger of two errors for it, the seeds' spread and the runs' own errors pooled,
-// sqrt(sum e_i^2) / n. The spread alone is an estimate of few degrees of freedom: with the
-// quick campaign's two seeds (one degree) it came out 4 to 10 times below the runs' block errors
-// in one realisation of the three xi, and the chi-square test of a constant a2 across xi then
-// failed at p = 8e-11 while the values agreed within 1.5 of their pooled errors.
-kinetic::Estimate over_seeds(const std::vector<double>& values,
-                             const std::vector<double>& run_errors) {
-  double pooled = 0.0;
-  for (double e : run_errors) pooled += e * e;
-  pooled = std::sqrt(pooled) / static_cast<double>(run_errors.size());
-  if (values.size() < 2) return {values.front(), pooled};
-  kinetic::Estimate spread = kinetic::mean_and_error(values);
-  spread.error = std::max(spread.error, pooled);
-  return spread;
-}
-
 const std::vector<double>& col(const io::Columns& c, const char* name) {
   return c.at(name);
 }
@@ -101,7 +84,7 @@ std::map<std::string, CoolingReference> cooling_references(const std::vector<Ens
           break;
         }
     }
-    const auto k = over_seeds(ks, k_errors);
+    const auto k = kinetic::mean_over_runs(ks, k_errors);
     double tau = 0;
     for (double x : taus) tau += x / taus.size();
     refs[state_key(e)] = {k.value, k.error, tau};
@@ -139,15 +122,16 @@ SteadyState steady_state(const Ensemble& e) {
       a2_errors.push_back(w2.error), a3_errors.push_back(w3.error), a4_errors.push_back(w4.error);
     }
   }
-  const auto eT = over_seeds(T, T_errors);
+  const auto eT = kinetic::mean_over_runs(T, T_errors);
   s.T = eT.value, s.T_error = eT.error;
   if (!D.empty()) {
-    const auto eD = over_seeds(D, D_errors);
+    const auto eD = kinetic::mean_over_runs(D, D_errors);
     s.D = eD.value, s.D_error = eD.error, s.has_msd = true;
   }
   if (!a2.empty()) {
-    const auto e2 = over_seeds(a2, a2_errors), e3 = over_seeds(a3, a3_errors),
-               e4 = over_seeds(a4, a4_errors);
+    const auto e2 = kinetic::mean_over_runs(a2, a2_errors),
+               e3 = kinetic::mean_over_runs(a3, a3_errors),
+               e4 = kinetic::mean_over_runs(a4, a4_errors);
     s.a2 = e2.value, s.a2_error = e2.error, s.a3 = e3.value, s.a3_error = e3.error, s.a4 = e4.value,
     s.a4_error = e4.error, s.has_sonine = true;
   }
@@ -203,7 +187,7 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
       const HaffFit h = fit_haff(t, ratio);
       alphas.push_back(h.alpha), alpha_errors.push_back(h.alpha_error);
     }
-    const auto alpha = over_seeds(alphas, alpha_errors);
+    const auto alpha = kinetic::mean_over_runs(alphas, alpha_errors);
     out.push_back(judge("haff_cooling_exponent", e.label, alpha.value, alpha.error, 2.0,
                         kHaffAllowance,
                         "fit of T/T0 = (1 + t/t0)^-alpha over the whole free-cooling run"));
@@ -254,7 +238,8 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
       q3.push_back(third.mean), q3_errors.push_back(third.error);
       q4.push_back(fourth.mean), q4_errors.push_back(fourth.error);
     }
-    const auto a = over_seeds(q3, q3_errors), b = over_seeds(q4, q4_errors);
+    const auto a = kinetic::mean_over_runs(q3, q3_errors),
+               b = kinetic::mean_over_runs(q4, q4_errors);
     out.push_back(judge("stationarity", e.label, b.value / a.value - 1,
                         std::hypot(a.error, b.error) / a.value, 0.0, kStationarityAllowance,
                         "T in the last quarter against the third quarter"));

@@ -1,10 +1,13 @@
 // The Sonine estimator at the edges: N = 1 and T = 0 are refused; N = 2 and N = 10 are exact.
-// The moments averaged over pending Gaussian noise are those of the noisy velocities.
+// The moments averaged over pending Gaussian noise are those of the noisy velocities. The mean
+// over runs never claims an error below the runs' own, and covers the truth at the Gaussian rate
+// with two seeds.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
+#include "estimate.hpp"
 #include "sonine.hpp"
 
 using namespace granular::kinetic;
@@ -95,4 +98,39 @@ TEST(SonineEstimator, PendingNoiseEntersAsItsExactAverage) {
   const NoisyMoments quiet = noisy_moments(w2, 0.0);
   EXPECT_EQ(plain.v4, quiet.m4);
   EXPECT_EQ(plain.v8, quiet.m8);
+}
+
+// Two seeds that agree by chance must not claim an error below the runs' own; seeds that
+// disagree must carry their spread; one run carries its own error.
+TEST(MeanOverRuns, TakesTheLargerOfTheSpreadAndThePooledRunErrors) {
+  const Estimate close = mean_over_runs({1.0, 1.0001}, {0.01, 0.02});
+  EXPECT_DOUBLE_EQ(close.value, 1.00005);
+  EXPECT_DOUBLE_EQ(close.error, std::sqrt(0.01 * 0.01 + 0.02 * 0.02) / 2);
+  const Estimate apart = mean_over_runs({0.0, 1.0}, {0.01, 0.01});
+  EXPECT_DOUBLE_EQ(apart.error, 0.5);
+  const Estimate one = mean_over_runs({3.0}, {0.2});
+  EXPECT_DOUBLE_EQ(one.value, 3.0);
+  EXPECT_DOUBLE_EQ(one.error, 0.2);
+  EXPECT_THROW(mean_over_runs({1.0, 2.0}, {0.1}), std::invalid_argument);
+}
+
+// Coverage over many two-seed ensembles of Gaussian runs (each run's error known exactly, as a
+// long run's block error nearly is): the mean lies within 2 errors of the truth in at least
+// 95.4% of ensembles with the pooled floor (at least the Gaussian 2-sigma coverage, since the
+// floor alone is the exact error), but in only about 70% with the spread alone (Student's t with
+// one degree of freedom: P(|t| < 2) = 0.705). 20000 ensembles: binomial sd 0.0015, so the
+// bounds 0.945 and 0.75 are 6 and 30 sd away from the expected values.
+TEST(MeanOverRuns, TwoSeedsCoverTheTruthAtTheGaussianRate) {
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> run(0.0, 1.0);
+  int covered = 0, covered_by_spread = 0;
+  constexpr int kEnsembles = 20000;
+  for (int k = 0; k < kEnsembles; ++k) {
+    const std::vector<double> values{run(rng), run(rng)};
+    const Estimate e = mean_over_runs(values, {1.0, 1.0});
+    covered += std::abs(e.value) < 2 * e.error;
+    covered_by_spread += std::abs(e.value) < 2 * mean_and_error(values).error;
+  }
+  EXPECT_GT(covered / static_cast<double>(kEnsembles), 0.945);
+  EXPECT_LT(covered_by_spread / static_cast<double>(kEnsembles), 0.75);
 }
