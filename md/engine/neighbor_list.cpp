@@ -81,6 +81,11 @@ void NeighborList::restore(Particles& p, const Box& box, std::vector<double> x0,
   --builds_;  // a restore is not a new build
 }
 
+// A cell coordinate one step outside [0, side) brought back across the periodic boundary.
+static int periodic_cell(int k, int side) {
+  return k < 0 ? k + side : k >= side ? k - side : k;
+}
+
 template <class VisitRange>
 void NeighborList::for_each_candidate_range(std::uint32_t cell, bool skip_earlier,
                                             VisitRange&& visit) const {
@@ -88,7 +93,7 @@ void NeighborList::for_each_candidate_range(std::uint32_t cell, bool skip_earlie
   const int c = static_cast<int>(cell);
   const int cx = c % per_side, cy = (c / per_side) % per_side, cz = c / (per_side * per_side);
   const int reach = per_side >= 3 ? 1 : 0;
-  auto wrap = [per_side](int k) { return k < 0 ? k + per_side : k >= per_side ? k - per_side : k; };
+  auto wrap = [per_side](int k) { return periodic_cell(k, per_side); };
   for (int dz = -reach; dz <= reach; ++dz)
     for (int dy = -reach; dy <= reach; ++dy) {
       const std::size_t row =
@@ -132,7 +137,7 @@ void NeighborList::find_candidate_runs(std::uint32_t cell, bool identity, ScanSt
     s.row_first = cell - cell % per_side;
     const auto row = static_cast<int>(cell / per_side), side = static_cast<int>(per_side);
     const int cy = row % side, cz = row / side;
-    auto wrap = [side](int k) { return k < 0 ? k + side : k >= side ? k - side : k; };
+    auto wrap = [side](int k) { return periodic_cell(k, side); };
     s.row_count = 0;
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy) {
