@@ -2,6 +2,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -68,6 +69,14 @@ void print_summary_table(const md::Simulation& sim, const md::RunOutcome& outcom
              n * static_cast<double>(outcome.steps) / std::max(outcome.wall_seconds, 1e-9));
 }
 
+// Particles below which `run` takes one thread unless told otherwise. A step of a small system
+// is a few tens of microseconds, and a second thread costs more in meeting the first at each of
+// the step's passes than it saves: on a 2-core machine two threads ran 0.66x to 0.84x as
+// fast as one at N = 2000 and 0.84x to 0.90x at N = 4000 (0.10 <= phi <= 0.40, with and without
+// friction and heating; only the dense frictionless gas gained there, 1.21x), and 1.24x to 1.41x
+// at N = 8000 (interleaved runs, medians of 4 to 6). The bits do not depend on the count.
+constexpr std::int64_t kOneThreadBelow = 4000;
+
 }  // namespace
 
 Command add_run_command(CLI::App& cli) {
@@ -81,11 +90,13 @@ Command add_run_command(CLI::App& cli) {
   cmd->add_option("-o,--output", opt->out, "run directory (default: runs/<scene name>)");
   cmd->add_option("--resume", opt->resume,
                   "continue the run in this directory from its checkpoint");
-  cmd->add_option("--threads", opt->threads, "OpenMP threads (default: all cores)")
+  cmd->add_option(
+         "--threads", opt->threads,
+         fmt::format("OpenMP threads (default: OMP_NUM_THREADS, else all cores; one below {} "
+                     "particles, where a second thread slows the step)",
+                     kOneThreadBelow))
       ->check(CLI::Range(1, 1024));
   return [opt]() -> int {
-    if (opt->threads > 0) omp_set_num_threads(opt->threads);
-    const int threads = omp_get_max_threads();
     scene::Scene s;
     std::string dir;
     bool resume = !opt->resume.empty();
@@ -113,10 +124,20 @@ Command add_run_command(CLI::App& cli) {
           break;
       }
     }
+    // A count the user gave (--threads, or OMP_NUM_THREADS) is kept whatever the size.
+    const bool chosen = opt->threads > 0 || std::getenv("OMP_NUM_THREADS") != nullptr;
+    const bool one_for_size = !chosen && s.system.particles < kOneThreadBelow;
+    if (opt->threads > 0) omp_set_num_threads(opt->threads);
+    if (one_for_size) omp_set_num_threads(1);
+    const int threads = omp_get_max_threads();
     std::signal(SIGINT, request_stop);
     std::signal(SIGTERM, request_stop);
-    fmt::print(stderr, "granular: N = {}, phi = {:g}, L = {:.4g}, {} thread(s){}\n",
+    fmt::print(stderr, "granular: N = {}, phi = {:g}, L = {:.4g}, {} thread(s){}{}\n",
                s.system.particles, s.system.volume_fraction, s.box_length(), threads,
+               one_for_size
+                   ? fmt::format(" (one is faster below {} particles; --threads N to override)",
+                                 kOneThreadBelow)
+                   : "",
                resume ? ", resuming" : "");
     md::Simulation sim = resume ? md::Simulation::resume(s, dir) : md::Simulation(s, dir);
     const md::RunOutcome outcome = sim.run(progress_printer(), &g_stop);
