@@ -127,8 +127,10 @@ Command add_run_command(CLI::App& cli) {
     // A count the user gave (--threads, or OMP_NUM_THREADS) is kept whatever the size.
     const bool chosen = opt->threads > 0 || std::getenv("OMP_NUM_THREADS") != nullptr;
     const bool one_for_size = !chosen && s.system.particles < kOneThreadBelow;
-    if (opt->threads > 0) omp_set_num_threads(opt->threads);
-    if (one_for_size) omp_set_num_threads(1);
+    if (opt->threads > 0)
+      omp_set_num_threads(opt->threads);
+    else if (one_for_size)
+      omp_set_num_threads(1);
     const int threads = omp_get_max_threads();
     std::signal(SIGINT, request_stop);
     std::signal(SIGTERM, request_stop);
