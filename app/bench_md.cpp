@@ -18,11 +18,28 @@
 namespace granular::app {
 namespace {
 
-md::Physics model_physics(bool full, double dt = 0.0005, double skin = 0.15) {
+// The conservative model (mu = 0, no heating), the full model (friction and heating), and the
+// full model with the friction's work booked, as a scene that names thermo runs it.
+enum class Model { kConservative, kFull, kFullBooked };
+
+const char* model_name(Model m) {
+  switch (m) {
+    case Model::kConservative:
+      return "conservative";
+    case Model::kFull:
+      return "full";
+    case Model::kFullBooked:
+      return "full+books";
+  }
+  return "";
+}
+
+md::Physics model_physics(Model model, double dt = 0.0005, double skin = 0.15) {
   md::Physics ph;
   ph.dt = dt;
   ph.skin = skin;
-  if (full) ph.mu = 0.1, ph.xi = 0.25;
+  if (model != Model::kConservative) ph.mu = 0.1, ph.xi = 0.25;
+  ph.book_friction_work = model == Model::kFullBooked;
   return ph;
 }
 
@@ -40,7 +57,8 @@ double throughput(const md::Particles& start, const md::Box& box, const md::Phys
   return median(rates);
 }
 
-// Peak RSS of a child process that holds one engine of n particles (full model, phi = 0.40).
+// Peak RSS of a child process that holds one engine of n particles (full model with its books,
+// the most it holds; phi = 0.40).
 double child_bytes_per_particle(std::size_t n) {
   const std::string cmd =
       fmt::format("/proc/{}/exe bench md-memory --particles {} 2>/dev/null", getpid(), n);
@@ -56,8 +74,8 @@ int bench_md(const std::vector<double>& sizes, int repeats, const std::string& d
   BenchTable table({"phi", "N", "model", "threads", "atom_steps_per_s", "full/conservative",
                     "2T/1T", "cost_vs_N4000"});
   std::map<std::string, double> rate;
-  auto key = [](double phi, double n, bool full, int t) {
-    return fmt::format("{}:{}:{}:{}", phi, n, full, t);
+  auto key = [](double phi, double n, Model m, int t) {
+    return fmt::format("{}:{}:{}:{}", phi, n, model_name(m), t);
   };
   for (double phi : {0.10, 0.40})
     for (double n : sizes) {
@@ -65,34 +83,34 @@ int bench_md(const std::vector<double>& sizes, int repeats, const std::string& d
       // 2000 steps (t = 1, a few collisions per particle) so every N is timed as a collided fluid.
       const md::Particles start = melted_fluid(static_cast<std::size_t>(n), phi, 1, 2000, box);
       const int steps = std::max(100, static_cast<int>(3e7 / n));
-      for (bool full : {false, true})
+      for (Model m : {Model::kConservative, Model::kFull, Model::kFullBooked})
         for (int t : {1, 2}) {
-          const double r = throughput(start, box, model_physics(full), t, steps, repeats);
-          rate[key(phi, n, full, t)] = r;
-          const double conservative =
-              rate.count(key(phi, n, false, t)) ? rate[key(phi, n, false, t)] : NAN;
-          const double one = rate.count(key(phi, n, full, 1)) ? rate[key(phi, n, full, 1)] : NAN;
-          const double small =
-              rate.count(key(phi, sizes[0], full, t)) ? rate[key(phi, sizes[0], full, t)] : NAN;
-          table.add({fmt::format("{:.2f}", phi), fmt::format("{:.0f}", n),
-                     full ? "full" : "conservative", std::to_string(t), fmt::format("{:.3g}", r),
-                     full ? fmt::format("{:.3f}", r / conservative) : "",
+          const double r = throughput(start, box, model_physics(m), t, steps, repeats);
+          rate[key(phi, n, m, t)] = r;
+          auto measured = [&](const std::string& k) { return rate.count(k) ? rate[k] : NAN; };
+          const double conservative = measured(key(phi, n, Model::kConservative, t));
+          const double one = measured(key(phi, n, m, 1));
+          const double small = measured(key(phi, sizes[0], m, t));
+          table.add({fmt::format("{:.2f}", phi), fmt::format("{:.0f}", n), model_name(m),
+                     std::to_string(t), fmt::format("{:.3g}", r),
+                     m != Model::kConservative ? fmt::format("{:.3f}", r / conservative) : "",
                      t == 2 ? fmt::format("{:.3f}", r / one) : "",
                      fmt::format("{:.3f}", small / r)});
           fmt::print(stderr, "bench md: phi {:.2f} N {:.0f} {} {}T: {:.3g} atom-steps/s\n", phi, n,
-                     full ? "full" : "conservative", t, r);
+                     model_name(m), t, r);
         }
     }
   table.print();
   table.write_csv(dir + "/md.csv");
   const double n_max = sizes.back();
   fmt::print(
-      "peak memory at N = {:.0f} (full model, phi = 0.40, own process): {:.0f} bytes/particle\n",
+      "peak memory at N = {:.0f} (full model with books, phi = 0.40, own process): {:.0f} "
+      "bytes/particle\n",
       n_max, child_bytes_per_particle(static_cast<std::size_t>(n_max)));
   fmt::print(
       "(full/conservative, 2T/1T: ratios within this run; cost_vs_N4000: time per atom-step "
-      "relative to the "
-      "smallest N)\n-> {}/md.csv\n",
+      "relative to the smallest N; full+books: the friction's work booked, as with [observe] "
+      "thermo_every)\n-> {}/md.csv\n",
       dir);
   return 0;
 }
@@ -103,7 +121,7 @@ int bench_md_memory(std::size_t n) {
   const md::Box box(std::cbrt(static_cast<double>(n) * M_PI / 6.0 / 0.40));
   md::Particles start = md::fcc_lattice(n, box, 1);
   md::assign_equal_speeds(start, 1.0, 1);
-  md::Engine engine(std::move(start), box, model_physics(true));
+  md::Engine engine(std::move(start), box, model_physics(Model::kFullBooked));
   engine.run_steps(50);
   fmt::print("{:.0f}\n", peak_rss_bytes());
   return 0;
@@ -112,7 +130,7 @@ int bench_md_memory(std::size_t n) {
 // Time-averaged T over [from, to] of a heated frictional run, and the wall time it took.
 std::pair<double, double> steady_temperature(const md::Particles& start, const md::Box& box,
                                              double dt, double from, double to) {
-  md::Engine engine(start, box, model_physics(true, dt));
+  md::Engine engine(start, box, model_physics(Model::kFull, dt));
   double sum = 0;
   int samples = 0;
   const double wall = seconds_of([&] {
@@ -137,7 +155,7 @@ int bench_accuracy(int particles, const std::string& dir) {
   const std::vector<double> dts = {0.002, 0.001, 0.0005, 0.00025, 0.000125};
   std::vector<double> drift, Ts, wall;
   for (double dt : dts) {
-    md::Engine engine(dense, box, model_physics(false, dt));
+    md::Engine engine(dense, box, model_physics(Model::kConservative, dt));
     const double E0 = engine.kinetic_energy() + engine.potential_energy();
     double worst = 0;
     const double w = seconds_of([&] {
@@ -171,7 +189,7 @@ int bench_accuracy(int particles, const std::string& dir) {
   BenchTable skins({"skin", "atom_steps_per_s_phi040", "relative_to_0.15"});
   std::vector<double> skin_values = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4}, rates;
   for (double s : skin_values)
-    rates.push_back(throughput(dense, box, model_physics(true, 0.0005, s), 2, 2000, 3));
+    rates.push_back(throughput(dense, box, model_physics(Model::kFull, 0.0005, s), 2, 2000, 3));
   for (std::size_t i = 0; i < skin_values.size(); ++i)
     skins.add({fmt::format("{}", skin_values[i]), fmt::format("{:.3g}", rates[i]),
                fmt::format("{:.3f}", rates[i] / rates[2])});
@@ -233,8 +251,9 @@ int bench_core(const std::string& dir) {
 }  // namespace
 
 void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)> set) {
-  auto* md = bench.add_subcommand(
-      "md", "MD atom-steps/s: phi, N, conservative vs full model, 1 and 2 threads");
+  auto* md = bench.add_subcommand("md",
+                                  "MD atom-steps/s: phi, N, conservative vs full model (with and "
+                                  "without books), 1 and 2 threads");
   auto sizes = std::make_shared<std::string>("4000,32000,350000");
   auto repeats = std::make_shared<int>(3);
   auto out = std::make_shared<std::string>("runs/bench");

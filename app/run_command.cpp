@@ -1,5 +1,6 @@
 // granular run SCENE.toml [-o RUNDIR] [--threads N] | granular run --resume RUNDIR
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -60,7 +61,10 @@ void print_summary_table(const md::Simulation& sim, const md::RunOutcome& outcom
   fmt::print("{:<28}{:.4g}\n", "simulated time", e.time());
   fmt::print("{:<28}{:.4g}\n", "final temperature T", 2 * kin / 3);
   fmt::print("{:<28}{:.4g}\n", "E_kin + E_pot per particle", kin + e.potential_energy());
-  fmt::print("{:<28}{:.4g}\n", "W_friction per particle", e.friction_work());
+  if (std::isnan(e.friction_work()))  // booked only for thermo.csv (Physics::book_friction_work)
+    fmt::print("{:<28}{}\n", "W_friction per particle", "not booked (no [observe] thermo_every)");
+  else
+    fmt::print("{:<28}{:.4g}\n", "W_friction per particle", e.friction_work());
   fmt::print("{:<28}{:.4g}\n", "W_heating per particle", e.heating_work());
   fmt::print("{:<28}{}\n", "neighbour-list builds", e.neighbor_list().builds());
   fmt::print("{:<28}{:.1f} s (+{:.1f} s relaxation)\n", "wall time", outcome.wall_seconds,

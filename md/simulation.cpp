@@ -46,6 +46,7 @@ Physics physics_of(const scene::Scene& s) {
   ph.dt = s.run.dt;
   ph.skin = s.run.skin;
   ph.seed = s.system.seed;
+  ph.book_friction_work = s.observe.thermo_every.has_value();  // thermo.csv's W_friction
   return ph;
 }
 
@@ -124,7 +125,7 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
     throw io::IoError(
         fmt::format("'{}' holds {} particles, the scene {}", path, n, scene.system.particles));
   p.resize(n);
-  if (scene.friction && scene.friction->mu > 0) p.enable_friction_forces();
+  if (physics_of(scene).books_friction_work()) p.enable_friction_forces();
   for (auto* a : p.real_arrays()) read_doubles(in, *a);
   std::vector<double> buffer;
   for (auto* a : p.image_arrays()) {
@@ -247,7 +248,8 @@ void write_summary(const Simulation& sim, const scene::Scene& scene, const std::
   j["final"] = {{"T", 2.0 * kin / 3.0},
                 {"E_kin", kin},
                 {"E_pot", pot},
-                {"W_friction", e.friction_work()},
+                {"W_friction", std::isnan(e.friction_work()) ? nlohmann::json(nullptr)
+                                                             : nlohmann::json(e.friction_work())},
                 {"W_heating", e.heating_work()}};
   io::write_file_atomically(run_dir + "/summary.json", j.dump(2) + "\n");
 }

@@ -1,6 +1,8 @@
 // The pair interaction: the shell potential, plus (as a separate law) solid friction. The pair
 // loop is written once (pair_forces.hpp) and templated on the law; `kUsesVelocity` tells it to
-// load velocities, so a frictionless scene compiles a loop with no friction code in it at all.
+// load velocities, so a frictionless scene compiles a loop with no friction code in it at all,
+// and `kKeepsFrictionPart` to add each friction force to the particles' friction parts too
+// (Particles::ffx), which only the books of the friction's work read.
 #pragma once
 
 #include <algorithm>
@@ -28,6 +30,7 @@ struct ShellPotential {
 // Only the conservative shell force.
 struct Frictionless {
   static constexpr bool kUsesVelocity = false;
+  static constexpr bool kKeepsFrictionPart = false;
   static constexpr const char* kName = "shell";
 };
 
@@ -40,8 +43,14 @@ struct Frictionless {
 // |F| <= (m/2) |g| / dt (m/2 is the reduced mass, the pair's two half-kicks add to dt). The
 // coefficient c = mu|F^n| / max(|g|, 2 mu |F^n| dt / m) is then finite everywhere, and equals the
 // paper's law whenever |g| > 2 mu |F^n| dt (for thermal pairs at T ~ 1: |g| > ~0.01).
-struct SolidFriction {
+//
+// kBooked: the friction parts are kept for the books (Engine::friction_work). The forces, and so
+// the trajectory, are the same bits either way; unbooked, the pair loop writes three arrays fewer
+// per pair, and the step is about 10% faster (README, performance).
+template <bool kBooked>
+struct SolidFrictionLaw {
   static constexpr bool kUsesVelocity = true;
+  static constexpr bool kKeepsFrictionPart = kBooked;
   static constexpr const char* kName = "shell+solid_friction";
   double mu;
   double dt;
@@ -52,5 +61,7 @@ struct SolidFriction {
     return mu * normal_force / std::max({g, stick_speed, 1e-300});
   }
 };
+using SolidFriction = SolidFrictionLaw<true>;
+using UnbookedSolidFriction = SolidFrictionLaw<false>;
 
 }  // namespace granular::md

@@ -29,11 +29,17 @@ class PairForceWith final : public PairForce {
 
 static void zero_forces(Particles& p, std::size_t begin, std::size_t end);
 
+template <class Law>
+static std::unique_ptr<PairForce> pair_force_with(const ShellPotential& shell, Law law) {
+  return std::make_unique<PairForceWith<Law>>(shell, law);
+}
+
 std::unique_ptr<PairForce> make_pair_force(const Physics& physics) {
-  if (physics.mu && *physics.mu > 0.0)
-    return std::make_unique<PairForceWith<SolidFriction>>(physics.shell,
-                                                          SolidFriction{*physics.mu, physics.dt});
-  return std::make_unique<PairForceWith<Frictionless>>(physics.shell, Frictionless{});
+  if (physics.books_friction_work())
+    return pair_force_with(physics.shell, SolidFriction{*physics.mu, physics.dt});
+  if (physics.friction())
+    return pair_force_with(physics.shell, UnbookedSolidFriction{*physics.mu, physics.dt});
+  return pair_force_with(physics.shell, Frictionless{});
 }
 
 Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first_step)
@@ -45,8 +51,8 @@ Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first
   if (particles_.has_friction_forces()) pending_friction_work_ = next_kick_friction_work();
 }
 
-// Builds what the physics names (heating, friction-force arrays, kept if the particles carry
-// them: a restore fills them) but neither the list nor the forces.
+// Builds what the physics names (heating; the friction parts for the books, kept if the
+// particles carry them: a restore fills them) but neither the list nor the forces.
 Engine::Engine(NoSetup, Particles particles, Box box, Physics physics)
     : particles_(std::move(particles)),
       box_(box),
@@ -54,7 +60,9 @@ Engine::Engine(NoSetup, Particles particles, Box box, Physics physics)
       list_(physics.shell.R2, physics.skin),
       force_(make_pair_force(physics)) {
   if (physics_.xi && *physics_.xi > 0.0) heating_.emplace(*physics_.xi, physics_.dt, physics_.seed);
-  if (physics_.mu && *physics_.mu > 0.0 && !particles_.has_friction_forces())
+  if (!physics_.books_friction_work())
+    particles_.disable_friction_forces();
+  else if (!particles_.has_friction_forces())
     particles_.enable_friction_forces();
 }
 
@@ -280,7 +288,7 @@ static void second_half_kick(Particles& p, double h) {
 
 void Engine::run_steps(std::int64_t n) {
   if (n <= 0) return;
-  if (!heating_ && !particles_.has_friction_forces()) return advance_conservative(n);
+  if (!heating_ && !particles_.has_friction_forces()) return advance_fusing_kicks(n);
   for (std::int64_t k = 0; k < n; ++k)
     if (particles_.has_friction_forces())
       advance<true>();
@@ -288,9 +296,9 @@ void Engine::run_steps(std::int64_t n) {
       advance<false>();
 }
 
-// n steps of velocity Verlet without friction or heating, each step's second half-kick in the
-// pass of the next step's first.
-void Engine::advance_conservative(std::int64_t n) {
+// n steps of velocity Verlet without heating or friction books, each step's second half-kick
+// in the pass of the next step's first.
+void Engine::advance_fusing_kicks(std::int64_t n) {
   const double dt = physics_.dt, half = 0.5 * dt;
   bool rebuild = kick_and_drift<1>(particles_, half, list_, box_, dt, travelled_);
   for (std::int64_t k = 1;; ++k) {
@@ -329,7 +337,7 @@ void Engine::advance() {
           }
         });
     book_friction_work(sums, {0.0, 0.0, 0.0});
-  } else {  // run_steps gives unheated, frictionless engines to advance_conservative instead
+  } else {  // run_steps gives unheated engines without books to advance_fusing_kicks instead
     second_half_kick(p, half);
   }
 }
@@ -368,6 +376,8 @@ double Engine::potential_energy() const {
 }
 
 double Engine::friction_work() const {
+  if (physics_.friction() && !physics_.books_friction_work())
+    return std::numeric_limits<double>::quiet_NaN();
   return friction_work_ / static_cast<double>(particles_.size());
 }
 

@@ -35,6 +35,13 @@ struct Physics {
   double dt = 0.0005;
   double skin = 0.15;
   std::uint64_t seed = 1;
+  // Whether friction_work() is booked: it needs the friction part of each force kept apart and
+  // two more sums per step, about 10% of a frictional step. The trajectory is the same bits
+  // either way. A scene books it when it names the thermo observable, which writes it.
+  bool book_friction_work = true;
+
+  bool friction() const { return mu && *mu > 0.0; }
+  bool books_friction_work() const { return friction() && book_friction_work; }
 };
 
 class PairForce {
@@ -54,8 +61,8 @@ class Engine {
   Engine& operator=(const Engine&) = delete;
 
   void step() { run_steps(1); }  // one velocity-Verlet step plus heating; throws NumericalError
-  // n steps. Without friction and heating, a step's second half-kick and the next step's first
-  // are one pass over the particles (the same operations, so the same bits as n calls of
+  // n steps. Without heating and friction books, a step's second half-kick and the next step's
+  // first are one pass over the particles (the same operations, so the same bits as n calls of
   // step()); the velocities are those of whole steps only when it returns.
   void run_steps(std::int64_t n);
 
@@ -70,7 +77,8 @@ class Engine {
   // Per particle.
   double kinetic_energy() const;
   double potential_energy() const;
-  double friction_work() const;  // cumulative energy removed by friction, >= 0
+  // Cumulative energy removed by friction, >= 0; NaN where friction acts unbooked (Physics).
+  double friction_work() const;
   double heating_work() const { return heating_work_ / static_cast<double>(particles_.size()); }
   void set_heating_work_total(double w) { heating_work_ = w; }
 
@@ -109,7 +117,7 @@ class Engine {
 
   template <bool kFriction>
   void advance();
-  void advance_conservative(std::int64_t n);
+  void advance_fusing_kicks(std::int64_t n);
   void rebuild_list();
   void compute_forces();  // into zeroed forces
   void book_friction_work(const std::array<double, 5>& sums,

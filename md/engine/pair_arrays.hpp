@@ -19,7 +19,7 @@ struct PairArrays {
   double* __restrict fx;
   double* __restrict fy;
   double* __restrict fz;
-  float* __restrict ffx;  // the friction part (only with a velocity-dependent law)
+  float* __restrict ffx;  // the friction part (only with a law that keeps it)
   float* __restrict ffy;
   float* __restrict ffz;
 
@@ -34,9 +34,9 @@ struct PairArrays {
             p.fx.data(),
             p.fy.data(),
             p.fz.data(),
-            Law::kUsesVelocity ? p.ffx.data() : nullptr,
-            Law::kUsesVelocity ? p.ffy.data() : nullptr,
-            Law::kUsesVelocity ? p.ffz.data() : nullptr};
+            Law::kKeepsFrictionPart ? p.ffx.data() : nullptr,
+            Law::kKeepsFrictionPart ? p.ffy.data() : nullptr,
+            Law::kKeepsFrictionPart ? p.ffz.data() : nullptr};
   }
 };
 

@@ -33,6 +33,22 @@ struct CoreOverlap {
   double r = std::numeric_limits<double>::infinity();
 };
 
+// v itself, opaque to the optimiser: the product that made v is not fused into the additions
+// that use it. GCC contracts a * b + c into one FMA (its default -ffp-contract=fast) where every
+// use of a * b is an addition in the same block. The friction's product q = -c g has a float
+// store among its uses when booked and only additions when not, so without this the two laws
+// (and the AVX-512 form, which rounds the product) would round it differently.
+inline double opaque(double v) {
+#if defined(__x86_64__)
+  __asm__("" : "+x"(v));
+#elif defined(__aarch64__)
+  __asm__("" : "+w"(v));
+#else
+  __asm__("" : "+m"(v));
+#endif
+  return v;
+}
+
 // Adds the forces of the pairs in rows [begin, end) to both partners; the forces must have been
 // zeroed. Returns whether some pair was inside the core.
 //
@@ -85,11 +101,13 @@ bool pair_rows(const PairArrays& a, const NeighborList& list, const Box& box,
       if constexpr (Law::kUsesVelocity) {
         const double gx = vx[i] - vx[j], gy = vy[i] - vy[j], gz = vz[i] - vz[j];
         const double c = law.coefficient(normal, std::sqrt(gx * gx + gy * gy + gz * gz));
-        const double qx = -c * gx, qy = -c * gy, qz = -c * gz;
+        const double qx = opaque(-c * gx), qy = opaque(-c * gy), qz = opaque(-c * gz);
         ffx += qx, ffy += qy, ffz += qz;
-        ffx_out[j] -= static_cast<float>(qx);
-        ffy_out[j] -= static_cast<float>(qy);
-        ffz_out[j] -= static_cast<float>(qz);
+        if constexpr (Law::kKeepsFrictionPart) {
+          ffx_out[j] -= static_cast<float>(qx);
+          ffy_out[j] -= static_cast<float>(qy);
+          ffz_out[j] -= static_cast<float>(qz);
+        }
         px += qx, py += qy, pz += qz;
       }
       fx_out[j] -= px;
@@ -97,9 +115,11 @@ bool pair_rows(const PairArrays& a, const NeighborList& list, const Box& box,
       fz_out[j] -= pz;
     }
     if constexpr (Law::kUsesVelocity) {
-      ffx_out[i] += static_cast<float>(ffx);
-      ffy_out[i] += static_cast<float>(ffy);
-      ffz_out[i] += static_cast<float>(ffz);
+      if constexpr (Law::kKeepsFrictionPart) {
+        ffx_out[i] += static_cast<float>(ffx);
+        ffy_out[i] += static_cast<float>(ffy);
+        ffz_out[i] += static_cast<float>(ffz);
+      }
       fx += ffx, fy += ffy, fz += ffz;
     }
     fx_out[i] += fx;

@@ -180,9 +180,11 @@ void flush_row(const PairArrays& a, RowSums& sums) {
   if (sums.row < 0) return;
   const std::int32_t i = sums.row;
   if constexpr (Law::kUsesVelocity) {
-    a.ffx[i] += static_cast<float>(sums.ffx);
-    a.ffy[i] += static_cast<float>(sums.ffy);
-    a.ffz[i] += static_cast<float>(sums.ffz);
+    if constexpr (Law::kKeepsFrictionPart) {
+      a.ffx[i] += static_cast<float>(sums.ffx);
+      a.ffy[i] += static_cast<float>(sums.ffy);
+      a.ffz[i] += static_cast<float>(sums.ffz);
+    }
     sums.fx += sums.ffx, sums.fy += sums.ffy, sums.fz += sums.ffz;
   }
   a.fx[i] += sums.fx;
@@ -208,9 +210,11 @@ void scatter_shell_pairs(const PairArrays& a, const ShellPairs& pairs, RowSums& 
       const double qx = pairs.qx[q], qy = pairs.qy[q], qz = pairs.qz[q];
       sums.fx += px, sums.fy += py, sums.fz += pz;
       sums.ffx += qx, sums.ffy += qy, sums.ffz += qz;
-      a.ffx[j] -= static_cast<float>(qx);
-      a.ffy[j] -= static_cast<float>(qy);
-      a.ffz[j] -= static_cast<float>(qz);
+      if constexpr (Law::kKeepsFrictionPart) {
+        a.ffx[j] -= static_cast<float>(qx);
+        a.ffy[j] -= static_cast<float>(qy);
+        a.ffz[j] -= static_cast<float>(qz);
+      }
       fx_out[j] -= px + qx;
       fy_out[j] -= py + qy;
       fz_out[j] -= pz + qz;
@@ -256,6 +260,9 @@ template bool pair_rows_avx512(const PairArrays&, const NeighborList&, const Box
                                std::size_t);
 template bool pair_rows_avx512(const PairArrays&, const NeighborList&, const Box&,
                                const ShellPotential&, const SolidFriction&, std::size_t,
+                               std::size_t);
+template bool pair_rows_avx512(const PairArrays&, const NeighborList&, const Box&,
+                               const ShellPotential&, const UnbookedSolidFriction&, std::size_t,
                                std::size_t);
 
 }  // namespace granular::md

@@ -22,7 +22,7 @@ struct Particles {
   std::vector<std::int32_t> ix, iy, iz;  // periodic images crossed, for unwrapped positions
   std::vector<std::int32_t> tag;
   // The friction part of f, only to book its work (the kicks use the double total f): float is
-  // ample for that and saves 12 bytes per particle. Empty unless friction is on.
+  // ample for that and saves 12 bytes per particle. Empty unless the friction's work is booked.
   std::vector<float> ffx, ffy, ffz;
 
   explicit Particles(std::size_t n = 0) { resize(n); }
@@ -43,6 +43,7 @@ struct Particles {
   void enable_friction_forces() {
     ffx.assign(size(), 0.0f), ffy.assign(size(), 0.0f), ffz.assign(size(), 0.0f);
   }
+  void disable_friction_forces() { ffx = {}, ffy = {}, ffz = {}; }
   bool has_friction_forces() const { return !ffx.empty(); }
 
   // Every per-particle array in use (friction forces only when allocated).

@@ -1,5 +1,5 @@
-// Same seed, same bits: across thread counts, and across a checkpoint and resume. And a scene
-// without friction or heating builds neither.
+// Same seed, same bits: across thread counts, across a checkpoint and resume, and with or
+// without the friction's books. And a scene without friction or heating builds neither.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -96,12 +96,19 @@ static void expect_resume_is_bitwise(const scene::Scene& s, const std::string& t
   EXPECT_TRUE(resumed.run(nullptr).complete);
   EXPECT_EQ(resumed.engine().step_count(), straight.engine().step_count());
   EXPECT_TRUE(same_bits(resumed.engine().particles(), straight.engine().particles()));
-  EXPECT_EQ(resumed.engine().friction_work(), straight.engine().friction_work());
+  const double resumed_work = resumed.engine().friction_work();
+  const double straight_work = straight.engine().friction_work();
+  EXPECT_EQ(std::memcmp(&resumed_work, &straight_work, sizeof(double)), 0);  // NaN if unbooked
   resumed.write_outputs();
   const std::string straight_dir = fresh_dir("straight_out" + tag);
   for (const auto& o : straight.observers()) o->write(straight_dir);
+  int compared = 0;
   for (const char* f : {"thermo.csv", "sonine.csv", "msd.csv", "vdf.csv", "tagged.csv"})
-    EXPECT_EQ(io::read_file(dir + "/" + f), io::read_file(straight_dir + "/" + f)) << f;
+    if (std::filesystem::exists(straight_dir + "/" + f)) {
+      EXPECT_EQ(io::read_file(dir + "/" + f), io::read_file(straight_dir + "/" + f)) << f;
+      ++compared;
+    }
+  EXPECT_EQ(compared, static_cast<int>(straight.observers().size()));
 }
 
 TEST(Reproducibility, ResumeFromACheckpointIsBitwiseIdentical) {
@@ -116,6 +123,14 @@ TEST(Reproducibility, ResumeOfFusedConservativeStepsIsBitwiseIdentical) {
   s.friction.reset();
   s.heating.reset();
   expect_resume_is_bitwise(s, "_conservative");
+}
+
+// Without thermo.csv the friction's work is not booked, and the checkpoint holds no friction
+// parts: the resumed run must still end in the straight run's bits.
+TEST(Reproducibility, ResumeWithoutFrictionBooksIsBitwiseIdentical) {
+  scene::Scene s = scene::parse_scene(kScene, "test");
+  s.observe.thermo_every.reset();
+  expect_resume_is_bitwise(s, "_unbooked");
 }
 
 TEST(Scenes, WithoutFrictionOrHeatingNoFrictionOrRngCodeRuns) {
@@ -136,6 +151,50 @@ TEST(Scenes, WithoutFrictionOrHeatingNoFrictionOrRngCodeRuns) {
             (std::vector<std::string>{"velocity_verlet", "pair:shell+solid_friction",
                                       "white_noise_heating"}));
   EXPECT_EQ(full.engine().random_draws(), 3u * 1500u * 2000u);
+  EXPECT_TRUE(full.engine().particles().has_friction_forces());
+  EXPECT_GT(full.engine().friction_work(), 0.0);
+}
+
+// A frictional scene that does not name thermo books no friction work: no friction parts are
+// kept, W_friction is NaN in the engine and null in summary.json, and the friction still acts.
+TEST(Scenes, WithoutThermoTheFrictionWorkIsNotBooked) {
+  scene::Scene s = scene::parse_scene(kScene, "test");
+  s.observe.thermo_every.reset();
+  const std::string dir = fresh_dir("unbooked");
+  md::prepare_run_directory(dir, scene::to_toml(s));
+  md::Simulation sim(s, dir);
+  const md::RunOutcome outcome = sim.run(nullptr);
+  EXPECT_EQ(sim.engine().operations(),
+            (std::vector<std::string>{"velocity_verlet", "pair:shell+solid_friction",
+                                      "white_noise_heating"}));
+  EXPECT_FALSE(sim.engine().particles().has_friction_forces());
+  EXPECT_TRUE(std::isnan(sim.engine().friction_work()));
+  md::write_summary(sim, s, dir, outcome, 1);
+  EXPECT_NE(io::read_file(dir + "/summary.json").find("\"W_friction\": null"), std::string::npos);
+}
+
+// The books change no force: with and without them, heated (the heating pass with and without
+// its friction sums) and unheated (per-step passes against fused half-kicks), the trajectories
+// have the same bits over 300 steps with list rebuilds. A mutant that drops the friction when
+// unbooked, or rounds it differently, fails this; the booked run's work shows friction acted.
+TEST(Reproducibility, FrictionBooksChangeNoBit) {
+  const md::Box box(std::cbrt(1500 * M_PI / 6.0 / 0.3));
+  const md::Particles start = md::relaxed_lattice(1500, box, 1.0, 9, md::Physics{}, 200);
+  for (const bool heated : {true, false}) {
+    md::Physics booked;
+    booked.mu = 0.1;
+    if (heated) booked.xi = 0.4;
+    md::Physics unbooked = booked;
+    unbooked.book_friction_work = false;
+    md::Engine with_books(start, box, booked), without_books(start, box, unbooked);
+    with_books.run_steps(300);
+    without_books.run_steps(300);
+    ASSERT_GT(with_books.neighbor_list().builds(), 2);
+    EXPECT_GT(with_books.friction_work(), 0.0);
+    EXPECT_TRUE(std::isnan(without_books.friction_work()));
+    EXPECT_FALSE(without_books.particles().has_friction_forces());
+    EXPECT_TRUE(same_bits(with_books.particles(), without_books.particles())) << heated;
+  }
 }
 
 // Without friction and heating, run_steps(n) folds each step's second half-kick into the next

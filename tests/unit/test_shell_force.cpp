@@ -270,13 +270,14 @@ long expect_vector_rows_give_the_scalar_bits(md::Particles p, const md::Box& box
     const auto vector = forces_by<Law>(p, core_vector, [&](auto& a, auto begin, auto end) {
       return md::pair_rows_avx512(a, list, box, physics.shell, law, begin, end);
     });
-    EXPECT_EQ(scalar, vector);
+    EXPECT_EQ(scalar, vector) << Law::kName << " keeps friction part " << Law::kKeepsFrictionPart;
     EXPECT_EQ(core_scalar, expect_core);
     EXPECT_EQ(core_vector, expect_core);
     nonzero += std::count_if(scalar.begin(), scalar.end(), [](double f) { return f != 0; });
   };
   compare(md::Frictionless{});
   compare(md::SolidFriction{0.2, physics.dt});
+  compare(md::UnbookedSolidFriction{0.2, physics.dt});
   return nonzero;
 }
 
@@ -294,7 +295,7 @@ TEST(PairKernel, VectorRowsGiveTheScalarRowsBits) {
 #else
   md::Box dense_box;
   const md::Particles dense = fixtures::relaxed_fluid(2000, 0.40, 1.0, 0.5, 3, dense_box);
-  EXPECT_GT(expect_vector_rows_give_the_scalar_bits(dense, dense_box, false), 9000);  // of 18000
+  EXPECT_GT(expect_vector_rows_give_the_scalar_bits(dense, dense_box, false), 12000);  // of 24000
   const md::Box dilute_box(24.0);
   const md::Particles dilute = fixtures::random_gas(700, dilute_box, 1.01, 1.0, 4);
   EXPECT_GT(expect_vector_rows_give_the_scalar_bits(dilute, dilute_box, false), 300);
