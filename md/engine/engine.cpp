@@ -107,9 +107,11 @@ void Engine::compute_forces() {
   }
 }
 
-// v += h f for particles [begin, end), kKicks times (the same additions as kKicks passes).
-template <int kKicks = 1>
-static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end) {
+// v += h f for particles [begin, end), kKicks times (the same additions as kKicks passes); with
+// kLessMean, after v -= mean (the same subtraction as the heating's own pass would make).
+template <int kKicks = 1, bool kLessMean = false>
+static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end,
+                      const std::array<double, 3>& mean = {}) {
   // Raw restrict pointers: through the vectors' members the compiler must assume the stores may
   // alias the other arrays' data pointers, and leaves the loop scalar.
   double* __restrict vx = p.vx.data();
@@ -118,13 +120,16 @@ static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end
   const double* __restrict fx = p.fx.data();
   const double* __restrict fy = p.fy.data();
   const double* __restrict fz = p.fz.data();
+  const double mx = mean[0], my = mean[1], mz = mean[2];
 #pragma omp simd
-  for (std::size_t i = begin; i < end; ++i)
+  for (std::size_t i = begin; i < end; ++i) {
+    if constexpr (kLessMean) vx[i] -= mx, vy[i] -= my, vz[i] -= mz;
     for (int k = 0; k < kKicks; ++k) {
       vx[i] += h * fx[i];
       vy[i] += h * fy[i];
       vz[i] += h * fz[i];
     }
+  }
 }
 
 // The forces of [begin, end) set to zero for the next force call, by the pass that reads them
@@ -241,10 +246,11 @@ static double largest_speed2(const Particles& p, std::size_t begin, std::size_t 
 // L1 when the second operation reads them.
 constexpr std::size_t kChunk = 256;
 
-// The first half-kick (kKicks = 2: the last step's second one too), the forces' zeroing, the
-// drift and the list's displacement test in one pass over the particles (chunk by chunk; the
-// same operations per particle as separate loops, so the same bits: at low density these
-// streaming passes, not the forces, are most of a step). Returns whether a rebuild is due.
+// The first half-kick (kKicks = 2: the last step's second one too; with `mean`, after the last
+// step's heating's mean velocity is removed), the forces' zeroing, the drift and the list's
+// displacement test in one pass over the particles (chunk by chunk; the same operations per
+// particle as separate loops, so the same bits: at low density these streaming passes, not the
+// forces, are most of a step). Returns whether a rebuild is due.
 //
 // `travelled` bounds how far any particle has moved since the last build: each step adds dt
 // times that step's largest speed, and the drift's rounding. A chunk whose own largest speed
@@ -254,7 +260,8 @@ constexpr std::size_t kChunk = 256;
 // the last steps before each build only, and the rebuilds come at the same steps.
 template <int kKicks = 1>
 static bool kick_and_drift(Particles& p, double h, const NeighborList& list, const Box& box,
-                           double dt, double& travelled) {
+                           double dt, double& travelled,
+                           const std::optional<std::array<double, 3>>& mean = std::nullopt) {
   const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
   // Below the trigger by more than the rounding of |x - x0|^2 (a few ulps).
   const double untested = std::sqrt(list.trigger_distance2()) * (1.0 - 1e-12);
@@ -264,7 +271,10 @@ static bool kick_and_drift(Particles& p, double h, const NeighborList& list, con
 #pragma omp parallel for schedule(static) reduction(|| : moved_far) reduction(max : v2max)
   for (std::size_t c = 0; c < chunks; ++c) {
     const std::size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
-    half_kick<kKicks>(p, h, begin, end);
+    if (mean)
+      half_kick<kKicks, true>(p, h, begin, end, *mean);
+    else
+      half_kick<kKicks>(p, h, begin, end);
     const double chunk_v2max = largest_speed2(p, begin, end);
     v2max = std::max(v2max, chunk_v2max);
     zero_forces(p, begin, end);
@@ -294,6 +304,10 @@ void Engine::run_steps(std::int64_t n) {
       advance<true>();
     else
       advance<false>();
+  if (mean_to_remove_) {  // the last step's: the state is a whole step's on return
+    WhiteNoiseHeating::remove_mean(particles_, *mean_to_remove_);
+    mean_to_remove_.reset();
+  }
 }
 
 // n steps of velocity Verlet without heating or friction books, each step's second half-kick
@@ -318,16 +332,21 @@ void Engine::advance() {
     friction_work_ += pending_friction_work_;
     pending_friction_work_ = 0.0;
   }
-  if (kick_and_drift(particles_, half, list_, box_, dt, travelled_)) rebuild_list();
+  // The last step's heating left its mean velocity to this pass (heating.hpp).
+  const bool rebuild =
+      kick_and_drift(particles_, half, list_, box_, dt, travelled_, mean_to_remove_);
+  mean_to_remove_.reset();
+  if (rebuild) rebuild_list();
   ++step_;
   compute_forces();
   Particles& p = particles_;
   const SecondHalfKick<kFriction> kick{p, half};
   constexpr std::size_t kSums = SecondHalfKick<kFriction>::kSums;
   if (heating_) {  // the second half-kick inside the heating's pass
-    const auto pass = heating_->apply<kSums>(p, step_, kick);
+    const auto pass = heating_->kick<kSums>(p, step_, kick);
     heating_work_ += pass.energy_added;
-    if constexpr (kFriction) book_friction_work(pass.extra, pass.mean_removed);
+    mean_to_remove_ = pass.mean;
+    if constexpr (kFriction) book_friction_work(pass.extra, pass.mean);
   } else if constexpr (kFriction) {
     const auto sums = deterministic_range_sum<kSums>(
         p.size(), [&](std::size_t begin, std::size_t end, std::array<double, kSums>& acc) {

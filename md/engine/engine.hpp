@@ -62,8 +62,9 @@ class Engine {
 
   void step() { run_steps(1); }  // one velocity-Verlet step plus heating; throws NumericalError
   // n steps. Without heating and friction books, a step's second half-kick and the next step's
-  // first are one pass over the particles (the same operations, so the same bits as n calls of
-  // step()); the velocities are those of whole steps only when it returns.
+  // first are one pass over the particles; with heating, the removal of a step's mean velocity
+  // and the next step's first half-kick. The same operations, so the same bits as n calls of
+  // step(); the velocities are those of whole steps only when it returns.
   void run_steps(std::int64_t n);
 
   Particles& particles() { return particles_; }
@@ -111,6 +112,9 @@ class Engine {
   double heating_work_ = 0.0;
   double friction_work_ = 0.0;          // total, through the present state
   double pending_friction_work_ = 0.0;  // the next first half-kick's, booked ahead
+  // The mean velocity of the last step's heating, removed by the next step's first pass or, at
+  // the end of run_steps, by a pass of its own; empty between calls.
+  std::optional<std::array<double, 3>> mean_to_remove_;
   // A bound on any particle's displacement since the list's last build (kick_and_drift);
   // unknown after a restore, which therefore tests every particle until the next build.
   double travelled_ = std::numeric_limits<double>::infinity();

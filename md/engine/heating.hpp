@@ -23,37 +23,43 @@ class WhiteNoiseHeating {
 
   WhiteNoiseHeating(double xi, double dt, std::uint64_t seed);
 
-  // What a pass did: the kinetic energy added (total, not per particle), the mean velocity it
-  // removed, and the sums that the chunk hooks added (see apply).
+  // What a pass did: the kinetic energy added (total, not per particle) once the mean velocity
+  // is removed, that mean, and the sums that the chunk hooks added (see kick).
   template <std::size_t kExtra>
   struct Pass {
     double energy_added = 0.0;
-    std::array<double, 3> mean_removed{};
+    std::array<double, 3> mean{};
     std::array<double, kExtra> extra{};
   };
 
-  // Kicks every particle for step `step` and removes the mean velocity. The engine's second
-  // half-kick of velocity Verlet goes into the same pass, so that the velocities are streamed
-  // once for both (one pass fewer per step; the same operations per particle, so the same bits):
+  // Kicks every particle for step `step` and finds the mean velocity, which the caller then
+  // subtracts from every particle: in a pass of its own (remove_mean), or, as the engine does,
+  // first thing in its next pass over the velocities (one pass fewer per step, 5% of a full step
+  // at N = 32000; the same operations per particle, so the same bits). The engine's second
+  // half-kick of velocity Verlet goes into this pass, for the same reason:
   // `hooks.before(begin, end, extra)` runs on each chunk of particles just before its kicks and
   // `hooks.after(begin, end, extra)` just after, each adding its contributions to kExtra sums
   // (fixed blocks, so the sums do not depend on the thread count).
   template <std::size_t kExtra, class Hooks>
-  Pass<kExtra> apply(Particles& p, std::int64_t step, Hooks&& hooks);
+  Pass<kExtra> kick(Particles& p, std::int64_t step, Hooks&& hooks);
+  static void remove_mean(Particles& p, const std::array<double, 3>& mean);
+  // The whole rule: the kicks, then the mean removed. Returns the energy added.
   double apply(Particles& p, std::int64_t step) {
     struct None {
       void before(std::size_t, std::size_t, double*) {}
       void after(std::size_t, std::size_t, double*) {}
     };
-    return apply<0>(p, step, None{}).energy_added;
+    const auto pass = kick<0>(p, step, None{});
+    remove_mean(p, pass.mean);
+    return pass.energy_added;
   }
   std::uint64_t draws() const { return draws_; }  // uniform variates consumed so far
   void set_draws(std::uint64_t draws) { draws_ = draws; }
 
  private:
-  // The mean removal, and the energy added from the sums of v^2 before, and v, v^2 after.
-  // Returns the energy added; `mean` receives the mean velocity removed.
-  double finish(Particles& p, const double* sums, std::array<double, 3>& mean);
+  // The mean velocity, and the energy added, from the sums of v^2 before, and v, v^2 after.
+  // Returns the energy added; `mean` receives the mean velocity to remove.
+  double finish(std::size_t n, const double* sums, std::array<double, 3>& mean);
 
   double amplitude_;  // sqrt(12 xi^2 dt)
   std::uint64_t seed_;
@@ -61,8 +67,8 @@ class WhiteNoiseHeating {
 };
 
 template <std::size_t kExtra, class Hooks>
-WhiteNoiseHeating::Pass<kExtra> WhiteNoiseHeating::apply(Particles& p, std::int64_t step,
-                                                         Hooks&& hooks) {
+WhiteNoiseHeating::Pass<kExtra> WhiteNoiseHeating::kick(Particles& p, std::int64_t step,
+                                                        Hooks&& hooks) {
   const std::size_t n = p.size();
   // One pass: kick, and sum v^2 before and v, v^2 after; kinetic energy after removing the mean
   // velocity V is then sum v^2/2 - N V^2/2, exactly for m = 1. The sums run in kPhiloxLanes
@@ -108,7 +114,7 @@ WhiteNoiseHeating::Pass<kExtra> WhiteNoiseHeating::apply(Particles& p, std::int6
           for (std::size_t l = 0; l < kPhiloxLanes; ++l) acc[k] += partial[k][l];
       });
   Pass<kExtra> pass;
-  pass.energy_added = finish(p, sums.data(), pass.mean_removed);
+  pass.energy_added = finish(n, sums.data(), pass.mean);
   std::copy_n(sums.begin() + 5, kExtra, pass.extra.begin());
   return pass;
 }

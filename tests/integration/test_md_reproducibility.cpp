@@ -215,6 +215,26 @@ TEST(Reproducibility, FusedConservativeStepsAreSingleSteps) {
     EXPECT_EQ(std::memcmp((a.*member).data(), (b.*member).data(), a.size() * sizeof(double)), 0);
 }
 
+// With heating, run_steps(n) removes each step's mean velocity in the next step's first pass;
+// n single steps remove it in a pass of their own. The same subtractions, so the same bits, and
+// the same books. A mutant that skips the removal between steps, or removes it twice, fails.
+TEST(Reproducibility, HeatedStepsRemoveTheMeanInTheNextPassExactly) {
+  const md::Box box(std::cbrt(1500 * M_PI / 6.0 / 0.3));
+  const md::Particles start = md::relaxed_lattice(1500, box, 1.0, 9, md::Physics{}, 200);
+  for (const bool booked : {true, false}) {
+    md::Physics physics;
+    physics.mu = 0.1, physics.xi = 0.4, physics.book_friction_work = booked;
+    md::Engine fused(start, box, physics), single(start, box, physics);
+    fused.run_steps(300);
+    for (int k = 0; k < 300; ++k) single.step();
+    EXPECT_TRUE(same_bits(fused.particles(), single.particles())) << booked;
+    EXPECT_EQ(fused.heating_work(), single.heating_work());
+    if (booked) {
+      EXPECT_EQ(fused.friction_work(), single.friction_work());
+    }
+  }
+}
+
 TEST(RunDirectory, RefusesADirectoryOfAnotherScene) {
   const std::string dir = fresh_dir("other");
   std::filesystem::remove_all(dir);
