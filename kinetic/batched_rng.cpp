@@ -33,9 +33,11 @@ std::uint32_t stream_word(Stream s) {
 void philox_lanes(std::uint32_t key0, std::uint32_t key1, PhiloxLanes& lanes) {
   // One 32-bit word per 64-bit lane, so that _mm512_mul_epu32 gives the full 64-bit products.
   // The ten rounds are a serial chain of multiplies; kGroups independent chains interleaved keep
-  // the multiplier busy (one chain alone runs at a third of its throughput).
+  // the multiplier busy (one chain alone runs at a third of its throughput). Each word lives in
+  // its lane's low half, and the high half is left as it falls: the multiply reads only the low
+  // halves, the xors are bitwise, and the final narrowing keeps the low halves, so masking the
+  // products' low words (a quarter of a round's operations) would change no bit.
   constexpr std::size_t kGroups = kPhiloxLanes / 8;
-  const __m512i low = _mm512_set1_epi64(0xffffffffll);
   const __m512i m0 = _mm512_set1_epi64(kMultiplier0), m1 = _mm512_set1_epi64(kMultiplier1);
   __m512i c[4][kGroups];
   for (int k = 0; k < 4; ++k)
@@ -48,8 +50,8 @@ void philox_lanes(std::uint32_t key0, std::uint32_t key1, PhiloxLanes& lanes) {
       const __m512i p0 = _mm512_mul_epu32(c[0][g], m0), p1 = _mm512_mul_epu32(c[2][g], m1);
       const __m512i n0 = _mm512_xor_si512(_mm512_xor_si512(_mm512_srli_epi64(p1, 32), c[1][g]), k0);
       const __m512i n2 = _mm512_xor_si512(_mm512_xor_si512(_mm512_srli_epi64(p0, 32), c[3][g]), k1);
-      c[1][g] = _mm512_and_si512(p1, low);
-      c[3][g] = _mm512_and_si512(p0, low);
+      c[1][g] = p1;
+      c[3][g] = p0;
       c[0][g] = n0;
       c[2][g] = n2;
     }
