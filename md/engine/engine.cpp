@@ -164,39 +164,16 @@ static void add_friction_power(const Particles& p, double h, std::size_t begin, 
   const float* __restrict ffx = p.ffx.data();
   const float* __restrict ffy = p.ffy.data();
   const float* __restrict ffz = p.ffz.data();
+  const double half_h = 0.5 * h;
   double power = 0.0, sx = 0.0, sy = 0.0, sz = 0.0;
 #pragma omp simd reduction(+ : power, sx, sy, sz)
   for (std::size_t i = begin; i < end; ++i) {
-    const double mx = vx[i] + 0.5 * h * fx[i], my = vy[i] + 0.5 * h * fy[i],
-                 mz = vz[i] + 0.5 * h * fz[i];
-    power += ffx[i] * mx + ffy[i] * my + ffz[i] * mz;
+    power += kick_power(ffx[i], ffy[i], ffz[i], vx[i], vy[i], vz[i], fx[i], fy[i], fz[i], half_h);
     if constexpr (kTotals) sx += ffx[i], sy += ffy[i], sz += ffz[i];
   }
   sums[0] += power;
   if constexpr (kTotals) sums[1] += sx, sums[2] += sy, sums[3] += sz;
 }
-
-namespace {
-
-// The second half-kick, as the heating pass's chunk hooks (heating.hpp); with friction it also
-// sums what both kicks of the present force need (Engine::book_friction_work): before the kick,
-// the power at the velocities it starts from; after it (and the noise), the power at the
-// velocities the next kick starts from, and the total friction force.
-template <bool kFriction>
-struct SecondHalfKick {
-  static constexpr std::size_t kSums = kFriction ? 5 : 0;
-  Particles& p;
-  double h;
-  void before(std::size_t begin, std::size_t end, double* sums) const {
-    if constexpr (kFriction) add_friction_power<false>(p, h, begin, end, sums);
-    half_kick(p, h, begin, end);
-  }
-  void after(std::size_t begin, std::size_t end, double* sums) const {
-    if constexpr (kFriction) add_friction_power<true>(p, h, begin, end, sums + 1);
-  }
-};
-
-}  // namespace
 
 // x += dt v for particles [begin, end); with kTest, also whether one of them has moved farther
 // than the list's trigger distance since its last build. The positions are not wrapped here but
@@ -340,19 +317,22 @@ void Engine::advance() {
   ++step_;
   compute_forces();
   Particles& p = particles_;
-  const SecondHalfKick<kFriction> kick{p, half};
-  constexpr std::size_t kSums = SecondHalfKick<kFriction>::kSums;
-  if (heating_) {  // the second half-kick inside the heating's pass
-    const auto pass = heating_->kick<kSums>(p, step_, kick);
+  if (heating_) {  // the second half-kick, and the books, inside the heating's pass
+    const auto pass = heating_->kick</*kHalfKick=*/true, kFriction>(p, step_, half);
     heating_work_ += pass.energy_added;
     mean_to_remove_ = pass.mean;
     if constexpr (kFriction) book_friction_work(pass.extra, pass.mean);
   } else if constexpr (kFriction) {
-    const auto sums = deterministic_range_sum<kSums>(
-        p.size(), [&](std::size_t begin, std::size_t end, std::array<double, kSums>& acc) {
+    // The books of both kicks of the present force (book_friction_work): the power at the
+    // velocities the second half-kick starts from, then, after it, at those the next one starts
+    // from, and the total friction force.
+    const auto sums = deterministic_range_sum<5>(
+        p.size(), [&](std::size_t begin, std::size_t end, std::array<double, 5>& acc) {
           for (std::size_t c = begin; c < end; c += kChunk) {
-            kick.before(c, std::min(end, c + kChunk), acc.data());
-            kick.after(c, std::min(end, c + kChunk), acc.data());
+            const std::size_t c_end = std::min(end, c + kChunk);
+            add_friction_power<false>(p, half, c, c_end, acc.data());
+            half_kick(p, half, c, c_end);
+            add_friction_power<true>(p, half, c, c_end, acc.data() + 1);
           }
         });
     book_friction_work(sums, {0.0, 0.0, 0.0});

@@ -16,15 +16,10 @@ namespace granular::md {
 
 class WhiteNoiseHeating {
  public:
-  // Particles per call of the pass's hooks; a multiple of the Philox batch, so that each
-  // particle's lane in the sums is the same as with one batch per call.
-  static constexpr std::size_t kHookChunk = 256;
-  static_assert(kHookChunk % kPhiloxLanes == 0);
-
   WhiteNoiseHeating(double xi, double dt, std::uint64_t seed);
 
   // What a pass did: the kinetic energy added (total, not per particle) once the mean velocity
-  // is removed, that mean, and the sums that the chunk hooks added (see kick).
+  // is removed, that mean, and, with the books (kick), the friction's sums.
   template <std::size_t kExtra>
   struct Pass {
     double energy_added = 0.0;
@@ -34,22 +29,22 @@ class WhiteNoiseHeating {
 
   // Kicks every particle for step `step` and finds the mean velocity, which the caller then
   // subtracts from every particle: in a pass of its own (remove_mean), or, as the engine does,
-  // first thing in its next pass over the velocities (one pass fewer per step, 5% of a full step
-  // at N = 32000; the same operations per particle, so the same bits). The engine's second
-  // half-kick of velocity Verlet goes into this pass, for the same reason:
-  // `hooks.before(begin, end, extra)` runs on each chunk of particles just before its kicks and
-  // `hooks.after(begin, end, extra)` just after, each adding its contributions to kExtra sums
-  // (fixed blocks, so the sums do not depend on the thread count).
-  template <std::size_t kExtra, class Hooks>
-  Pass<kExtra> kick(Particles& p, std::int64_t step, Hooks&& hooks);
+  // first thing in its next pass over the velocities (one pass fewer per step, 3% of a full step
+  // at N = 32000; the same operations per particle, so the same bits).
+  //
+  // The engine's work on the velocities at this point goes into the same loop, particle by
+  // particle, so that they are read and written once: with kHalfKick, velocity Verlet's second
+  // half-kick v += h f before the noise (the same operation as a pass of its own, so the same
+  // bits); with kBooks as well, the friction's books (Engine::book_friction_work): the power
+  // ff.(v + h f/2) of the friction part ff at the velocities before the half-kick and after the
+  // noise, and the total friction force, as Pass::extra = {before, after, sum ffx, ffy, ffz}.
+  // Separate loops over each 256 particles for those cost 7% of a booked step.
+  template <bool kHalfKick, bool kBooks>
+  Pass<kBooks ? 5 : 0> kick(Particles& p, std::int64_t step, double h);
   static void remove_mean(Particles& p, const std::array<double, 3>& mean);
   // The whole rule: the kicks, then the mean removed. Returns the energy added.
   double apply(Particles& p, std::int64_t step) {
-    struct None {
-      void before(std::size_t, std::size_t, double*) {}
-      void after(std::size_t, std::size_t, double*) {}
-    };
-    const auto pass = kick<0>(p, step, None{});
+    const auto pass = kick<false, false>(p, step, 0.0);
     remove_mean(p, pass.mean);
     return pass.energy_added;
   }
@@ -66,9 +61,11 @@ class WhiteNoiseHeating {
   std::uint64_t draws_ = 0;
 };
 
-template <std::size_t kExtra, class Hooks>
-WhiteNoiseHeating::Pass<kExtra> WhiteNoiseHeating::kick(Particles& p, std::int64_t step,
-                                                        Hooks&& hooks) {
+template <bool kHalfKick, bool kBooks>
+WhiteNoiseHeating::Pass<kBooks ? 5 : 0> WhiteNoiseHeating::kick(Particles& p, std::int64_t step,
+                                                                double h) {
+  static_assert(kHalfKick || !kBooks, "the books are of the half-kick's force");
+  constexpr std::size_t kExtra = kBooks ? 5 : 0;
   const std::size_t n = p.size();
   // One pass: kick, and sum v^2 before and v, v^2 after; kinetic energy after removing the mean
   // velocity V is then sum v^2/2 - N V^2/2, exactly for m = 1. The sums run in kPhiloxLanes
@@ -78,39 +75,51 @@ WhiteNoiseHeating::Pass<kExtra> WhiteNoiseHeating::kick(Particles& p, std::int64
       n, [&](std::size_t begin, std::size_t end, std::array<double, 5 + kExtra>& acc) {
         PhiloxLanes kicks;
         std::array<std::int32_t, kPhiloxLanes> tail_tags{};
-        alignas(64) std::array<std::array<double, kPhiloxLanes>, 5> partial{};
-        double* const vx = p.vx.data();
-        double* const vy = p.vy.data();
-        double* const vz = p.vz.data();
-        // The hooks take 256 particles at a time (their loops' set-up and sums' reduction
-        // amortised; the chunk's velocities, forces and friction forces stay in L1 between
-        // them), the kicks 32 (a Philox batch).
-        for (std::size_t group = begin; group < end; group += kHookChunk) {
-          const std::size_t group_end = std::min(end, group + kHookChunk);
-          hooks.before(group, group_end, acc.data() + 5);
-          for (std::size_t first = group; first < group_end; first += kPhiloxLanes) {
-            const std::size_t count = std::min(kPhiloxLanes, group_end - first);
-            const std::int32_t* tags = &p.tag[first];
-            if (count < kPhiloxLanes) {  // the block's ragged end: pad with tag 0, unused
-              std::copy_n(tags, count, tail_tags.begin());
-              tags = tail_tags.data();
-            }
-            kick_lanes(seed_, static_cast<std::uint64_t>(step), tags, kicks);
-            for (std::size_t l = 0; l < count; ++l) {
-              const std::size_t i = first + l;
-              partial[0][l] += vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
-              vx[i] += amplitude_ * (to_unit32(kicks.word[0][l]) - 0.5);
-              vy[i] += amplitude_ * (to_unit32(kicks.word[1][l]) - 0.5);
-              vz[i] += amplitude_ * (to_unit32(kicks.word[2][l]) - 0.5);
-              partial[1][l] += vx[i];
-              partial[2][l] += vy[i];
-              partial[3][l] += vz[i];
-              partial[4][l] += vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
-            }
+        alignas(64) std::array<std::array<double, kPhiloxLanes>, 5 + kExtra> partial{};
+        // Raw restrict pointers: through the vectors' members the loop does not vectorise.
+        double* __restrict const vx = p.vx.data();
+        double* __restrict const vy = p.vy.data();
+        double* __restrict const vz = p.vz.data();
+        const double* __restrict const fx = p.fx.data();
+        const double* __restrict const fy = p.fy.data();
+        const double* __restrict const fz = p.fz.data();
+        const float* __restrict const ffx = p.ffx.data();
+        const float* __restrict const ffy = p.ffy.data();
+        const float* __restrict const ffz = p.ffz.data();
+        [[maybe_unused]] const double half_h = 0.5 * h;
+        for (std::size_t first = begin; first < end; first += kPhiloxLanes) {
+          const std::size_t count = std::min(kPhiloxLanes, end - first);
+          const std::int32_t* tags = &p.tag[first];
+          if (count < kPhiloxLanes) {  // the block's ragged end: pad with tag 0, unused
+            std::copy_n(tags, count, tail_tags.begin());
+            tags = tail_tags.data();
           }
-          hooks.after(group, group_end, acc.data() + 5);
+          kick_lanes(seed_, static_cast<std::uint64_t>(step), tags, kicks);
+#pragma omp simd
+          for (std::size_t l = 0; l < count; ++l) {
+            const std::size_t i = first + l;
+            double ux = vx[i], uy = vy[i], uz = vz[i];
+            if constexpr (kBooks)
+              partial[5][l] +=
+                  kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
+            if constexpr (kHalfKick) ux += h * fx[i], uy += h * fy[i], uz += h * fz[i];
+            partial[0][l] += ux * ux + uy * uy + uz * uz;
+            ux += amplitude_ * (to_unit32(kicks.word[0][l]) - 0.5);
+            uy += amplitude_ * (to_unit32(kicks.word[1][l]) - 0.5);
+            uz += amplitude_ * (to_unit32(kicks.word[2][l]) - 0.5);
+            partial[1][l] += ux;
+            partial[2][l] += uy;
+            partial[3][l] += uz;
+            partial[4][l] += ux * ux + uy * uy + uz * uz;
+            if constexpr (kBooks) {
+              partial[6][l] +=
+                  kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
+              partial[7][l] += ffx[i], partial[8][l] += ffy[i], partial[9][l] += ffz[i];
+            }
+            vx[i] = ux, vy[i] = uy, vz[i] = uz;
+          }
         }
-        for (std::size_t k = 0; k < 5; ++k)
+        for (std::size_t k = 0; k < 5 + kExtra; ++k)
           for (std::size_t l = 0; l < kPhiloxLanes; ++l) acc[k] += partial[k][l];
       });
   Pass<kExtra> pass;

@@ -57,4 +57,12 @@ struct Particles {
   std::vector<std::vector<std::int32_t>*> image_arrays() { return {&ix, &iy, &iz}; }
 };
 
+// The work rate that the friction's books sum (Engine::book_friction_work): the friction part ff
+// of a particle's force f, over a half-kick of length h from velocity u, works at ff.(u + h f/2);
+// half_h = h / 2.
+inline double kick_power(float ffx, float ffy, float ffz, double ux, double uy, double uz,
+                         double fx, double fy, double fz, double half_h) {
+  return ffx * (ux + half_h * fx) + ffy * (uy + half_h * fy) + ffz * (uz + half_h * fz);
+}
+
 }  // namespace granular::md
