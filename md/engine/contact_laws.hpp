@@ -46,7 +46,7 @@ struct Frictionless {
 //
 // kBooked: the friction parts are kept for the books (Engine::friction_work). The forces, and so
 // the trajectory, are the same bits either way; unbooked, the pair loop writes three arrays fewer
-// per pair, and the step is about 10% faster (README, performance).
+// per pair, and the step is 10% to 15% faster (README, performance).
 template <bool kBooked>
 struct SolidFrictionLaw {
   static constexpr bool kUsesVelocity = true;

@@ -36,7 +36,7 @@ struct Physics {
   double skin = 0.15;
   std::uint64_t seed = 1;
   // Whether friction_work() is booked: it needs the friction part of each force kept apart and
-  // two more sums per step, about 10% of a frictional step. The trajectory is the same bits
+  // two more sums per step, 10% to 15% of a frictional step. The trajectory is the same bits
   // either way. A scene books it when it names the thermo observable, which writes it.
   bool book_friction_work = true;
 
