@@ -108,8 +108,11 @@ void Engine::compute_forces() {
 }
 
 // v += h f for particles [begin, end), kKicks times (the same additions as kKicks passes); with
-// kLessMean, after v -= mean (the same subtraction as the heating's own pass would make).
-template <int kKicks = 1, bool kLessMean = false>
+// kLessMean, after v -= mean (the same subtraction as the heating's own pass would make); with
+// kZeroForces, f = 0 once read, for the next force call (the kick is the forces' last reader:
+// there the lines are in cache, where a pass of their own had cost 3% of a step, and a memset
+// per array and chunk of 256 particles still 3% of a full step).
+template <int kKicks = 1, bool kLessMean = false, bool kZeroForces = false>
 static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end,
                       const std::array<double, 3>& mean = {}) {
   // Raw restrict pointers: through the vectors' members the compiler must assume the stores may
@@ -117,9 +120,9 @@ static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end
   double* __restrict vx = p.vx.data();
   double* __restrict vy = p.vy.data();
   double* __restrict vz = p.vz.data();
-  const double* __restrict fx = p.fx.data();
-  const double* __restrict fy = p.fy.data();
-  const double* __restrict fz = p.fz.data();
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
   const double mx = mean[0], my = mean[1], mz = mean[2];
 #pragma omp simd
   for (std::size_t i = begin; i < end; ++i) {
@@ -129,20 +132,23 @@ static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end
       vy[i] += h * fy[i];
       vz[i] += h * fz[i];
     }
+    if constexpr (kZeroForces) fx[i] = 0.0, fy[i] = 0.0, fz[i] = 0.0;
   }
 }
 
-// The forces of [begin, end) set to zero for the next force call, by the pass that reads them
-// last: the lines are in cache there, where a pass of their own had cost 3% of a step.
+// The friction parts of [begin, end) set to zero, where they are kept (for the books).
+static void zero_friction_parts(Particles& p, std::size_t begin, std::size_t end) {
+  if (!p.has_friction_forces()) return;
+  std::fill(p.ffx.begin() + begin, p.ffx.begin() + end, 0.0f);
+  std::fill(p.ffy.begin() + begin, p.ffy.begin() + end, 0.0f);
+  std::fill(p.ffz.begin() + begin, p.ffz.begin() + end, 0.0f);
+}
+
 static void zero_forces(Particles& p, std::size_t begin, std::size_t end) {
   std::fill(p.fx.begin() + begin, p.fx.begin() + end, 0.0);
   std::fill(p.fy.begin() + begin, p.fy.begin() + end, 0.0);
   std::fill(p.fz.begin() + begin, p.fz.begin() + end, 0.0);
-  if (p.has_friction_forces()) {
-    std::fill(p.ffx.begin() + begin, p.ffx.begin() + end, 0.0f);
-    std::fill(p.ffy.begin() + begin, p.ffy.begin() + end, 0.0f);
-    std::fill(p.ffz.begin() + begin, p.ffz.begin() + end, 0.0f);
-  }
+  zero_friction_parts(p, begin, end);
 }
 
 // The friction's books. A kick v_a -> v_b = v_a + h f changes the kinetic energy by
@@ -249,12 +255,12 @@ static bool kick_and_drift(Particles& p, double h, const NeighborList& list, con
   for (std::size_t c = 0; c < chunks; ++c) {
     const std::size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
     if (mean)
-      half_kick<kKicks, true>(p, h, begin, end, *mean);
+      half_kick<kKicks, true, true>(p, h, begin, end, *mean);
     else
-      half_kick<kKicks>(p, h, begin, end);
+      half_kick<kKicks, false, true>(p, h, begin, end);
+    zero_friction_parts(p, begin, end);
     const double chunk_v2max = largest_speed2(p, begin, end);
     v2max = std::max(v2max, chunk_v2max);
-    zero_forces(p, begin, end);
     if (before + dt * std::sqrt(chunk_v2max) < untested)
       drift<false>(p, list, dt, begin, end);
     else
