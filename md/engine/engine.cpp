@@ -144,6 +144,7 @@ static void zero_friction_parts(Particles& p, std::size_t begin, std::size_t end
   std::fill(p.ffz.begin() + begin, p.ffz.begin() + end, 0.0f);
 }
 
+// All forces zeroed, for the first force call (the steps zero them in their kicks).
 static void zero_forces(Particles& p, std::size_t begin, std::size_t end) {
   std::fill(p.fx.begin() + begin, p.fx.begin() + end, 0.0);
   std::fill(p.fy.begin() + begin, p.fy.begin() + end, 0.0);
