@@ -18,11 +18,13 @@ double WhiteNoiseHeating::finish(std::size_t n, const double* sums, std::array<d
 
 void WhiteNoiseHeating::remove_mean(Particles& p, const std::array<double, 3>& mean) {
   const std::size_t n = p.size();
+  // Copies: through the reference every store to a velocity might change the mean.
+  const double mx = mean[0], my = mean[1], mz = mean[2];
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    p.vx[i] -= mean[0];
-    p.vy[i] -= mean[1];
-    p.vz[i] -= mean[2];
+    p.vx[i] -= mx;
+    p.vy[i] -= my;
+    p.vz[i] -= mz;
   }
 }
 
