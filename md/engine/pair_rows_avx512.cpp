@@ -175,8 +175,11 @@ struct RowSums {
   double ffx = 0.0, ffy = 0.0, ffz = 0.0;
 };
 
+// Forced inline: with the books GCC left it out of line, and the call's return then waited on
+// the row sums it had to store to memory; inline they stay in registers (+6% with books at
+// phi = 0.40, N = 32000, one thread; the laws without books were inlined already).
 template <class Law>
-void flush_row(const PairArrays& a, RowSums& sums) {
+[[gnu::always_inline]] inline void flush_row(const PairArrays& a, RowSums& sums) {
   if (sums.row < 0) return;
   const std::int32_t i = sums.row;
   if constexpr (Law::kUsesVelocity) {
