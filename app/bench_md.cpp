@@ -1,7 +1,7 @@
 // granular bench md | md-memory | accuracy: MD throughput as ratios, and accuracy against cost.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <map>
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -43,18 +43,45 @@ md::Physics model_physics(Model model, double dt = 0.0005, double skin = 0.15) {
   return ph;
 }
 
-// Atom-steps per second of `steps` steps from `start`, median of `repeats`.
-double throughput(const md::Particles& start, const md::Box& box, const md::Physics& ph,
-                  int threads, int steps, int repeats) {
-  omp_set_num_threads(threads);
-  std::vector<double> rates;
-  for (int r = 0; r < repeats; ++r) {
-    md::Engine engine(start, box, ph);
-    engine.run_steps(10);  // first rebuilds and page faults out of the timing
-    const double s = seconds_of([&] { engine.run_steps(steps); });
-    rates.push_back(static_cast<double>(start.size()) * steps / s);
+// One timed configuration: `steps` steps of a fresh engine from `start` on `threads` threads.
+struct TimedRun {
+  const md::Particles* start;
+  const md::Box* box;
+  md::Physics physics;
+  int threads;
+  int steps;
+};
+
+// Atom-steps per second of each run in each of `rounds` rounds: rates[run][round]. The runs take
+// turns within a round (forward in even rounds, backward in odd ones), so that the runs a ratio
+// compares were timed seconds apart: this machine has slow phases in which every code slows by a
+// quarter to a half, and runs timed one configuration after another put those phases into the
+// ratios. A ratio is then taken within each round and its median over the rounds reported.
+std::vector<std::vector<double>> interleaved_rates(const std::vector<TimedRun>& runs, int rounds) {
+  std::vector<std::vector<double>> rates(runs.size());
+  for (int round = 0; round < rounds; ++round) {
+    fmt::print(stderr, "  round {} of {}\n", round + 1, rounds);
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const std::size_t i = round % 2 ? runs.size() - 1 - k : k;
+      const TimedRun& run = runs[i];
+      omp_set_num_threads(run.threads);
+      md::Engine engine(*run.start, *run.box, run.physics);
+      engine.run_steps(10);  // first rebuilds and page faults out of the timing
+      const double s = seconds_of([&] { engine.run_steps(run.steps); });
+      rates[i].push_back(static_cast<double>(run.start->size()) * run.steps / s);
+    }
   }
-  return median(rates);
+  return rates;
+}
+
+// The median over the rounds of rates a[round] / b[round], and its smallest and largest.
+struct RatioSpread {
+  double median, low, high;
+};
+RatioSpread ratio_spread(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> r;
+  for (std::size_t k = 0; k < a.size(); ++k) r.push_back(a[k] / b[k]);
+  return {median(r), *std::min_element(r.begin(), r.end()), *std::max_element(r.begin(), r.end())};
 }
 
 // Peak RSS of a child process that holds one engine of n particles (full model with its books,
@@ -70,36 +97,50 @@ double child_bytes_per_particle(std::size_t n) {
   return bytes / static_cast<double>(n);
 }
 
-int bench_md(const std::vector<double>& sizes, int repeats, const std::string& dir) {
+int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
+  std::sort(sizes.begin(), sizes.end());  // the cost is relative to the smallest
   BenchTable table({"phi", "N", "model", "threads", "atom_steps_per_s", "full/conservative",
-                    "2T/1T", "cost_vs_N4000"});
-  std::map<std::string, double> rate;
-  auto key = [](double phi, double n, Model m, int t) {
-    return fmt::format("{}:{}:{}:{}", phi, n, model_name(m), t);
-  };
-  for (double phi : {0.10, 0.40})
-    for (double n : sizes) {
-      md::Box box;
-      // 2000 steps (t = 1, a few collisions per particle) so every N is timed as a collided fluid.
-      const md::Particles start = melted_fluid(static_cast<std::size_t>(n), phi, 1, 2000, box);
-      const int steps = std::max(100, static_cast<int>(3e7 / n));
-      for (Model m : {Model::kConservative, Model::kFull, Model::kFullBooked})
-        for (int t : {1, 2}) {
-          const double r = throughput(start, box, model_physics(m), t, steps, repeats);
-          rate[key(phi, n, m, t)] = r;
-          auto measured = [&](const std::string& k) { return rate.count(k) ? rate[k] : NAN; };
-          const double conservative = measured(key(phi, n, Model::kConservative, t));
-          const double one = measured(key(phi, n, m, 1));
-          const double small = measured(key(phi, sizes[0], m, t));
-          table.add({fmt::format("{:.2f}", phi), fmt::format("{:.0f}", n), model_name(m),
-                     std::to_string(t), fmt::format("{:.3g}", r),
-                     m != Model::kConservative ? fmt::format("{:.3f}", r / conservative) : "",
-                     t == 2 ? fmt::format("{:.3f}", r / one) : "",
-                     fmt::format("{:.3f}", small / r)});
-          fmt::print(stderr, "bench md: phi {:.2f} N {:.0f} {} {}T: {:.3g} atom-steps/s\n", phi, n,
-                     model_name(m), t, r);
+                    "full/conservative_min", "full/conservative_max", "2T/1T", "2T/1T_min",
+                    "2T/1T_max", "cost_vs_smallest_N"});
+  const std::vector<Model> models = {Model::kConservative, Model::kFull, Model::kFullBooked};
+  const std::vector<int> thread_counts = {1, 2};
+  auto fmt_ratio = [](double r) { return fmt::format("{:.3f}", r); };
+  for (double phi : {0.10, 0.40}) {
+    // Every N, model and thread count of one phi takes its turn in each round, so the ratios
+    // across N are interleaved too. The starts: 2000 steps (t = 1, a few collisions per
+    // particle) so that every N is timed as a collided fluid.
+    std::vector<md::Box> boxes(sizes.size());
+    std::vector<md::Particles> starts;
+    for (std::size_t s = 0; s < sizes.size(); ++s)
+      starts.push_back(melted_fluid(static_cast<std::size_t>(sizes[s]), phi, 1, 2000, boxes[s]));
+    std::vector<TimedRun> runs;
+    auto index = [&](std::size_t s, std::size_t m, std::size_t t) {
+      return (s * models.size() + m) * thread_counts.size() + t;
+    };
+    for (std::size_t s = 0; s < sizes.size(); ++s)
+      for (Model m : models)
+        for (int t : thread_counts)
+          runs.push_back({&starts[s], &boxes[s], model_physics(m), t,
+                          std::max(100, static_cast<int>(3e7 / sizes[s]))});
+    fmt::print(stderr, "bench md: phi {:.2f}, {} rounds of {} runs\n", phi, repeats, runs.size());
+    const auto rates = interleaved_rates(runs, repeats);
+    for (std::size_t s = 0; s < sizes.size(); ++s)
+      for (std::size_t m = 0; m < models.size(); ++m)
+        for (std::size_t t = 0; t < thread_counts.size(); ++t) {
+          const auto& own = rates[index(s, m, t)];
+          std::vector<std::string> row = {
+              fmt::format("{:.2f}", phi), fmt::format("{:.0f}", sizes[s]), model_name(models[m]),
+              std::to_string(thread_counts[t]), fmt::format("{:.3g}", median(own))};
+          auto add_spread = [&](bool applies, const std::vector<double>& base) {
+            const RatioSpread r = applies ? ratio_spread(own, base) : RatioSpread{NAN, NAN, NAN};
+            for (double v : {r.median, r.low, r.high}) row.push_back(applies ? fmt_ratio(v) : "");
+          };
+          add_spread(m > 0, rates[index(s, 0, t)]);
+          add_spread(t > 0, rates[index(s, m, 0)]);
+          row.push_back(fmt_ratio(ratio_spread(rates[index(0, m, t)], own).median));
+          table.add(row);
         }
-    }
+  }
   table.print();
   table.write_csv(dir + "/md.csv");
   const double n_max = sizes.back();
@@ -108,10 +149,11 @@ int bench_md(const std::vector<double>& sizes, int repeats, const std::string& d
       "bytes/particle\n",
       n_max, child_bytes_per_particle(static_cast<std::size_t>(n_max)));
   fmt::print(
-      "(full/conservative, 2T/1T: ratios within this run; cost_vs_N4000: time per atom-step "
-      "relative to the smallest N; full+books: the friction's work booked, as with [observe] "
-      "thermo_every)\n-> {}/md.csv\n",
-      dir);
+      "(atom_steps_per_s: the median over {} rounds, in each of which every configuration ran "
+      "once; full/conservative, 2T/1T and cost_vs_smallest_N (time per atom-step relative to the "
+      "smallest N): medians of the ratios within each round, with their extremes; full+books: "
+      "the friction's work booked, as with [observe] thermo_every)\n-> {}/md.csv\n",
+      repeats, dir);
   return 0;
 }
 
@@ -186,13 +228,19 @@ int bench_accuracy(int particles, const std::string& dir) {
       "= 0.10; "
       "its own noise is ~0.3%)\n",
       dts.back(), fastest, particles);
-  BenchTable skins({"skin", "atom_steps_per_s_phi040", "relative_to_0.15"});
-  std::vector<double> skin_values = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4}, rates;
+  BenchTable skins({"skin", "atom_steps_per_s_phi040", "relative_to_0.15", "relative_to_0.15_min",
+                    "relative_to_0.15_max"});
+  const std::vector<double> skin_values = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4};
+  std::vector<TimedRun> runs;
   for (double s : skin_values)
-    rates.push_back(throughput(dense, box, model_physics(Model::kFull, 0.0005, s), 2, 2000, 3));
-  for (std::size_t i = 0; i < skin_values.size(); ++i)
-    skins.add({fmt::format("{}", skin_values[i]), fmt::format("{:.3g}", rates[i]),
-               fmt::format("{:.3f}", rates[i] / rates[2])});
+    runs.push_back({&dense, &box, model_physics(Model::kFull, 0.0005, s), 2, 2000});
+  const auto rates = interleaved_rates(runs, 5);
+  for (std::size_t i = 0; i < skin_values.size(); ++i) {
+    const RatioSpread r = ratio_spread(rates[i], rates[2]);
+    skins.add({fmt::format("{}", skin_values[i]), fmt::format("{:.3g}", median(rates[i])),
+               fmt::format("{:.3f}", r.median), fmt::format("{:.3f}", r.low),
+               fmt::format("{:.3f}", r.high)});
+  }
   skins.print();
   skins.write_csv(dir + "/accuracy_skin.csv");
   validate::make_figure(
@@ -255,10 +303,11 @@ void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)
                                   "MD atom-steps/s: phi, N, conservative vs full model (with and "
                                   "without books), 1 and 2 threads");
   auto sizes = std::make_shared<std::string>("4000,32000,350000");
-  auto repeats = std::make_shared<int>(3);
+  auto repeats = std::make_shared<int>(5);
   auto out = std::make_shared<std::string>("runs/bench");
   md->add_option("--sizes", *sizes, "particle numbers, a,b,c");
-  md->add_option("--repeats", *repeats, "repeats per configuration (the median is reported)")
+  md->add_option("--repeats", *repeats,
+                 "rounds, in each of which every configuration runs once (medians are reported)")
       ->check(CLI::Range(1, 99));
   md->add_option("-o,--output", *out, "output directory");
   md->callback([=] {
