@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "particle_passes.hpp"
 #include "reduction.hpp"
 
 namespace granular::md {
@@ -15,8 +16,9 @@ template <class Law>
 class PairForceWith final : public PairForce {
  public:
   PairForceWith(ShellPotential shell, Law law) : shell_(shell), law_(law) {}
-  CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box) const override {
-    return compute_pair_forces(p, list, box, shell_, law_);
+  CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box,
+                      SweepHooks* hooks) const override {
+    return compute_pair_forces(p, list, box, shell_, law_, hooks);
   }
   const char* name() const override { return Law::kName; }
 
@@ -26,8 +28,6 @@ class PairForceWith final : public PairForce {
 };
 
 }  // namespace
-
-static void zero_forces(Particles& p, std::size_t begin, std::size_t end);
 
 template <class Law>
 static std::unique_ptr<PairForce> pair_force_with(const ShellPotential& shell, Law law) {
@@ -95,8 +95,8 @@ void Engine::rebuild_list() {
   travelled_ = 0.0;
 }
 
-void Engine::compute_forces() {
-  const CoreOverlap overlap = force_->compute(particles_, list_, box_);
+void Engine::compute_forces(SweepHooks* hooks) {
+  const CoreOverlap overlap = force_->compute(particles_, list_, box_, hooks);
   if (overlap.found) {
     const double T = 2.0 * kinetic_energy() / 3.0;
     throw NumericalError(fmt::format(
@@ -107,181 +107,9 @@ void Engine::compute_forces() {
   }
 }
 
-// v += h f for particles [begin, end), kKicks times (the same additions as kKicks passes); with
-// kLessMean, after v -= mean (the same subtraction as the heating's own pass would make); with
-// kZeroForces, f = 0 once read, for the next force call (the kick is the forces' last reader:
-// there the lines are in cache, where a pass of their own had cost 3% of a step, and a memset
-// per array and chunk of 256 particles still 3% of a full step).
-template <int kKicks = 1, bool kLessMean = false, bool kZeroForces = false>
-static void half_kick(Particles& p, double h, std::size_t begin, std::size_t end,
-                      const std::array<double, 3>& mean = {}) {
-  // Raw restrict pointers: through the vectors' members the compiler must assume the stores may
-  // alias the other arrays' data pointers, and leaves the loop scalar.
-  double* __restrict vx = p.vx.data();
-  double* __restrict vy = p.vy.data();
-  double* __restrict vz = p.vz.data();
-  double* __restrict fx = p.fx.data();
-  double* __restrict fy = p.fy.data();
-  double* __restrict fz = p.fz.data();
-  const double mx = mean[0], my = mean[1], mz = mean[2];
-#pragma omp simd
-  for (std::size_t i = begin; i < end; ++i) {
-    if constexpr (kLessMean) vx[i] -= mx, vy[i] -= my, vz[i] -= mz;
-    for (int k = 0; k < kKicks; ++k) {
-      vx[i] += h * fx[i];
-      vy[i] += h * fy[i];
-      vz[i] += h * fz[i];
-    }
-    if constexpr (kZeroForces) fx[i] = 0.0, fy[i] = 0.0, fz[i] = 0.0;
-  }
-}
-
-// The friction parts of [begin, end) set to zero, where they are kept (for the books).
-static void zero_friction_parts(Particles& p, std::size_t begin, std::size_t end) {
-  if (!p.has_friction_forces()) return;
-  std::fill(p.ffx.begin() + begin, p.ffx.begin() + end, 0.0f);
-  std::fill(p.ffy.begin() + begin, p.ffy.begin() + end, 0.0f);
-  std::fill(p.ffz.begin() + begin, p.ffz.begin() + end, 0.0f);
-}
-
-// All forces zeroed, for the first force call (the steps zero them in their kicks).
-static void zero_forces(Particles& p, std::size_t begin, std::size_t end) {
-  std::fill(p.fx.begin() + begin, p.fx.begin() + end, 0.0);
-  std::fill(p.fy.begin() + begin, p.fy.begin() + end, 0.0);
-  std::fill(p.fz.begin() + begin, p.fz.begin() + end, 0.0);
-  zero_friction_parts(p, begin, end);
-}
-
-// The friction's books. A kick v_a -> v_b = v_a + h f changes the kinetic energy by
-// h f.(v_a + v_b)/2 exactly, so the friction part f^f does work h f^f.(v_a + h f/2): the balance
-// E(t) - E(0) = W_heating - W_friction then closes up to the conservative integration error of
-// velocity Verlet alone. Both half-kicks that use one force are booked in the pass of the second
-// (the next step's first kick starts from the velocities that pass leaves, less the mean it
-// removes), so the first kick streams no friction data: sums[0] += sum f^f.(v + h f/2) over
-// [begin, end) at the present velocities, and with kTotals also sums[1..3] += sum f^f.
-template <bool kTotals>
-static void add_friction_power(const Particles& p, double h, std::size_t begin, std::size_t end,
-                               double* sums) {
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  const double* __restrict fx = p.fx.data();
-  const double* __restrict fy = p.fy.data();
-  const double* __restrict fz = p.fz.data();
-  const float* __restrict ffx = p.ffx.data();
-  const float* __restrict ffy = p.ffy.data();
-  const float* __restrict ffz = p.ffz.data();
-  const double half_h = 0.5 * h;
-  double power = 0.0, sx = 0.0, sy = 0.0, sz = 0.0;
-#pragma omp simd reduction(+ : power, sx, sy, sz)
-  for (std::size_t i = begin; i < end; ++i) {
-    power += kick_power(ffx[i], ffy[i], ffz[i], vx[i], vy[i], vz[i], fx[i], fy[i], fz[i], half_h);
-    if constexpr (kTotals) sx += ffx[i], sy += ffy[i], sz += ffz[i];
-  }
-  sums[0] += power;
-  if constexpr (kTotals) sums[1] += sx, sums[2] += sy, sums[3] += sz;
-}
-
-// x += dt v for particles [begin, end); with kTest, also whether one of them has moved farther
-// than the list's trigger distance since its last build. The positions are not wrapped here but
-// at each rebuild (NeighborList::rebuild): between builds a particle moves less than half the
-// skin, so it stays within skin/2 of [0, L), which every minimum image allows, and its
-// displacement needs no image. That keeps the image counters and the wrap out of the hottest
-// streaming pass (at phi = 0.10 the drift was a fifth of a step).
-template <bool kTest>
-static bool drift(Particles& p, const NeighborList& list, double dt, std::size_t begin,
-                  std::size_t end) {
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  double* __restrict x = p.x.data();
-  double* __restrict y = p.y.data();
-  double* __restrict z = p.z.data();
-  const double* __restrict x0 = list.reference_x().data();
-  const double* __restrict y0 = list.reference_y().data();
-  const double* __restrict z0 = list.reference_z().data();
-  const double trigger2 = list.trigger_distance2();
-  int moved_far = 0;
-#pragma omp simd reduction(| : moved_far)
-  for (std::size_t i = begin; i < end; ++i) {
-    x[i] += dt * vx[i];
-    y[i] += dt * vy[i];
-    z[i] += dt * vz[i];
-    if constexpr (kTest) {
-      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-      moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
-    }
-  }
-  return moved_far != 0;
-}
-
-static double largest_speed2(const Particles& p, std::size_t begin, std::size_t end) {
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  double v2max = 0.0;
-#pragma omp simd reduction(max : v2max)
-  for (std::size_t i = begin; i < end; ++i)
-    v2max = std::max(v2max, vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
-  return v2max;
-}
-
-// Particles per chunk of the fused passes: small enough that a chunk's velocities are still in
-// L1 when the second operation reads them.
-constexpr std::size_t kChunk = 256;
-
-// The first half-kick (kKicks = 2: the last step's second one too; with `mean`, after the last
-// step's heating's mean velocity is removed), the forces' zeroing, the drift and the list's
-// displacement test in one pass over the particles (chunk by chunk; the same operations per
-// particle as separate loops, so the same bits: at low density these streaming passes, not the
-// forces, are most of a step). Returns whether a rebuild is due.
-//
-// `travelled` bounds how far any particle has moved since the last build: each step adds dt
-// times that step's largest speed, and the drift's rounding. A chunk whose own largest speed
-// keeps the bound below the trigger distance cannot trigger, and skips the test: its
-// reference positions, a quarter of the pass's reads, stay in memory. The bound is tight in a
-// dilute gas, whose fastest particle is the one that triggers: at phi = 0.10 the test runs in
-// the last steps before each build only, and the rebuilds come at the same steps.
-template <int kKicks = 1>
-static bool kick_and_drift(Particles& p, double h, const NeighborList& list, const Box& box,
-                           double dt, double& travelled,
-                           const std::optional<std::array<double, 3>>& mean = std::nullopt) {
-  const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
-  // Below the trigger by more than the rounding of |x - x0|^2 (a few ulps).
-  const double untested = std::sqrt(list.trigger_distance2()) * (1.0 - 1e-12);
-  const double before = travelled;
-  bool moved_far = false;
-  double v2max = 0.0;
-#pragma omp parallel for schedule(static) reduction(|| : moved_far) reduction(max : v2max)
-  for (std::size_t c = 0; c < chunks; ++c) {
-    const std::size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
-    if (mean)
-      half_kick<kKicks, true, true>(p, h, begin, end, *mean);
-    else
-      half_kick<kKicks, false, true>(p, h, begin, end);
-    zero_friction_parts(p, begin, end);
-    const double chunk_v2max = largest_speed2(p, begin, end);
-    v2max = std::max(v2max, chunk_v2max);
-    if (before + dt * std::sqrt(chunk_v2max) < untested)
-      drift<false>(p, list, dt, begin, end);
-    else
-      moved_far = drift<true>(p, list, dt, begin, end) || moved_far;
-  }
-  // Each coordinate's addition rounds by at most half an ulp of |x| < 2 L.
-  travelled = before + dt * std::sqrt(v2max) + 4.0 * box.L * std::numeric_limits<double>::epsilon();
-  return moved_far;
-}
-
-// The second half-kick of a step without friction or heating, as a pass of its own.
-static void second_half_kick(Particles& p, double h) {
-  const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
-#pragma omp parallel for schedule(static)
-  for (std::size_t c = 0; c < chunks; ++c)
-    half_kick(p, h, c * kChunk, std::min(n, (c + 1) * kChunk));
-}
-
 void Engine::run_steps(std::int64_t n) {
   if (n <= 0) return;
+  next_speed_bound_ = std::numeric_limits<double>::infinity();  // the caller may have moved them
   if (!heating_ && !particles_.has_friction_forces()) return advance_fusing_kicks(n);
   for (std::int64_t k = 0; k < n; ++k)
     if (particles_.has_friction_forces())
@@ -295,40 +123,50 @@ void Engine::run_steps(std::int64_t n) {
 }
 
 // n steps of velocity Verlet without heating or friction books, each step's second half-kick
-// in the pass of the next step's first.
+// in the pass of the next step's first; each step one sweep where the engine sweeps them.
 void Engine::advance_fusing_kicks(std::int64_t n) {
   const double dt = physics_.dt, half = 0.5 * dt;
-  bool rebuild = kick_and_drift<1>(particles_, half, list_, box_, dt, travelled_);
-  for (std::int64_t k = 1;; ++k) {
-    if (rebuild) rebuild_list();
-    ++step_;
-    compute_forces();
-    if (k == n) break;
-    rebuild = kick_and_drift<2>(particles_, half, list_, box_, dt, travelled_);
+  if (sweeps_steps()) {
+    advance_swept_kicks<1>();
+    for (std::int64_t k = 1; k < n; ++k) advance_swept_kicks<2>();
+  } else {
+    bool rebuild = kick_and_drift<1>(particles_, half, list_, box_, dt, travelled_);
+    for (std::int64_t k = 1;; ++k) {
+      if (rebuild) rebuild_list();
+      ++step_;
+      compute_forces();
+      if (k == n) break;
+      rebuild = kick_and_drift<2>(particles_, half, list_, box_, dt, travelled_);
+    }
   }
   second_half_kick(particles_, half);
 }
 
 template <bool kFriction>
 void Engine::advance() {
+  if (heating_ && sweeps_steps() && heated_step_can_sweep())
+    return advance_heated_swept<kFriction>();
   const double dt = physics_.dt, half = 0.5 * dt;
   if constexpr (kFriction) {  // the first half-kick's friction work, booked ahead
     friction_work_ += pending_friction_work_;
     pending_friction_work_ = 0.0;
   }
   // The last step's heating left its mean velocity to this pass (heating.hpp).
+  const double before = travelled_;
   const bool rebuild =
       kick_and_drift(particles_, half, list_, box_, dt, travelled_, mean_to_remove_);
   mean_to_remove_.reset();
   if (rebuild) rebuild_list();
   ++step_;
   compute_forces();
+  const double step_travel = travelled_ - before;
   Particles& p = particles_;
   if (heating_) {  // the second half-kick, and the books, inside the heating's pass
     const auto pass = heating_->kick</*kHalfKick=*/true, kFriction>(p, step_, half);
     heating_work_ += pass.energy_added;
     mean_to_remove_ = pass.mean;
     if constexpr (kFriction) book_friction_work(pass.extra, pass.mean);
+    if (sweeps_steps()) find_speed_bound(pass.mean, step_travel);  // for the next step's fusion
   } else if constexpr (kFriction) {
     // The books of both kicks of the present force (book_friction_work): the power at the
     // velocities the second half-kick starts from, then, after it, at those the next one starts

@@ -45,11 +45,15 @@ struct Physics {
   bool books_friction_work() const { return friction() && book_friction_work; }
 };
 
+struct SweepFindings;  // swept_step.cpp
+
 class PairForce {
  public:
   virtual ~PairForce() = default;
-  // Adds the pair forces to zeroed forces.
-  virtual CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box) const = 0;
+  // Adds the pair forces to zeroed forces; with hooks, runs them around the rows (slab_sweep.hpp),
+  // and then the hooks zero the forces.
+  virtual CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box,
+                              SweepHooks* hooks) const = 0;
   virtual const char* name() const = 0;
 };
 
@@ -87,6 +91,15 @@ class Engine {
   // What this engine was built with: the kernel's name and each updater, for tests and logs.
   std::vector<std::string> operations() const;
   std::uint64_t random_draws() const { return heating_ ? heating_->draws() : 0; }
+  // Whether steps run as one sweep over the slabs (swept_step.cpp) or as separate passes: by
+  // default swept from kSweptStepsFrom particles. The bits are the same either way; tests and
+  // `bench md` choose. Swept against the passes, one thread, in one process (README,
+  // performance): +6% to +29% at N = 350000, but -5% to +6% from N = 4000 to 64000, where the
+  // passes stream from L2 or L3 and a sweep only adds its bookkeeping.
+  enum class SweptSteps { kBySize, kAlways, kNever };
+  static constexpr std::size_t kSweptStepsFrom = 65536;
+  void set_swept_steps(SweptSteps sweeping) { sweeping_ = sweeping; }
+  std::int64_t swept_steps() const { return swept_steps_; }  // so far
 
   // A saved engine: `particles` carry their forces, and the list is rebuilt from its reference
   // positions, so that stepping on is bitwise identical to never having stopped.
@@ -119,12 +132,35 @@ class Engine {
   // A bound on any particle's displacement since the list's last build (kick_and_drift);
   // unknown after a restore, which therefore tests every particle until the next build.
   double travelled_ = std::numeric_limits<double>::infinity();
+  // With heating, a bound on any particle's speed after the next step's first half-kick, found
+  // by the step before it (swept_step.cpp); infinite where unknown, as at each run_steps call.
+  double next_speed_bound_ = std::numeric_limits<double>::infinity();
+  SweptSteps sweeping_ = SweptSteps::kBySize;
+  std::int64_t swept_steps_ = 0;
 
   template <bool kFriction>
   void advance();
   void advance_fusing_kicks(std::int64_t n);
+  // Steps as one sweep over the slabs (swept_step.cpp). Without heating and books every step is
+  // one, and one that finds a particle past the list's trigger stops, rebuilds the list and
+  // computes the forces anew. A heated step's blocks are finished in the sweep, which then
+  // cannot stop: it runs only where the speed bound keeps every particle short of the trigger.
+  bool sweeps_steps() const {
+    return sweeping_ == SweptSteps::kAlways ||
+           (sweeping_ == SweptSteps::kBySize && particles_.size() >= kSweptStepsFrom);
+  }
+  template <int kKicks>
+  void advance_swept_kicks();
+  bool heated_step_can_sweep() const;
+  template <bool kFriction>
+  void advance_heated_swept();
+  template <int kKicks, class Finish>
+  SweepFindings sweep_step(const std::array<double, 3>* mean, Finish& finish, bool finishes);
+  // The bound's pass after a heated step that was not swept: the largest |v + h f|, plus |mean|;
+  // none where the step's own travel, `step_travel`, would already bring the next to the trigger.
+  void find_speed_bound(const std::array<double, 3>& mean, double step_travel);
   void rebuild_list();
-  void compute_forces();  // into zeroed forces
+  void compute_forces(SweepHooks* hooks = nullptr);  // into zeroed forces, unless hooked
   void book_friction_work(const std::array<double, 5>& sums,
                           const std::array<double, 3>& mean_removed);
   double next_kick_friction_work() const;

@@ -41,6 +41,24 @@ class WhiteNoiseHeating {
   // Separate loops over each 256 particles for those cost 7% of a booked step.
   template <bool kHalfKick, bool kBooks>
   Pass<kBooks ? 5 : 0> kick(Particles& p, std::int64_t step, double h);
+  // kick() in parts, for a step that runs each block as soon as its forces are complete
+  // (Engine's swept step): the sums of block [begin, end), one of deterministic_range_sum's,
+  // added into acc, and then the pass from the sums of all blocks in block order. With kBound,
+  // also the largest |v + h f|^2 after the noise into *kicked_v2max (the next kick's speed,
+  // before the mean it removes, for the swept step's bound).
+  template <bool kHalfKick, bool kBooks>
+  static constexpr std::size_t kSums = 5 + (kBooks ? 5 : 0);
+  template <bool kHalfKick, bool kBooks, bool kBound = false>
+  void kick_block(Particles& p, std::int64_t step, double h, std::size_t begin, std::size_t end,
+                  std::array<double, kSums<kHalfKick, kBooks>>& acc,
+                  double* kicked_v2max = nullptr) const;
+  template <std::size_t kExtra>
+  Pass<kExtra> finish_pass(std::size_t n, const std::array<double, 5 + kExtra>& sums) {
+    Pass<kExtra> pass;
+    pass.energy_added = finish(n, sums.data(), pass.mean);
+    std::copy_n(sums.begin() + 5, kExtra, pass.extra.begin());
+    return pass;
+  }
   static void remove_mean(Particles& p, const std::array<double, 3>& mean);
   // The whole rule: the kicks, then the mean removed. Returns the energy added.
   double apply(Particles& p, std::int64_t step) {
@@ -65,67 +83,83 @@ template <bool kHalfKick, bool kBooks>
 WhiteNoiseHeating::Pass<kBooks ? 5 : 0> WhiteNoiseHeating::kick(Particles& p, std::int64_t step,
                                                                 double h) {
   static_assert(kHalfKick || !kBooks, "the books are of the half-kick's force");
-  constexpr std::size_t kExtra = kBooks ? 5 : 0;
-  const std::size_t n = p.size();
-  // One pass: kick, and sum v^2 before and v, v^2 after; kinetic energy after removing the mean
-  // velocity V is then sum v^2/2 - N V^2/2, exactly for m = 1. The sums run in kPhiloxLanes
-  // lane-wise partials, added in lane order at the end of each fixed block: still independent of
-  // the thread count, and the lanes vectorise where a single running sum could not.
-  const auto sums = deterministic_range_sum<5 + kExtra>(
-      n, [&](std::size_t begin, std::size_t end, std::array<double, 5 + kExtra>& acc) {
-        PhiloxLanes kicks;
-        std::array<std::int32_t, kPhiloxLanes> tail_tags{};
-        alignas(64) std::array<std::array<double, kPhiloxLanes>, 5 + kExtra> partial{};
-        // Raw restrict pointers: through the vectors' members the loop does not vectorise.
-        double* __restrict const vx = p.vx.data();
-        double* __restrict const vy = p.vy.data();
-        double* __restrict const vz = p.vz.data();
-        const double* __restrict const fx = p.fx.data();
-        const double* __restrict const fy = p.fy.data();
-        const double* __restrict const fz = p.fz.data();
-        const float* __restrict const ffx = p.ffx.data();
-        const float* __restrict const ffy = p.ffy.data();
-        const float* __restrict const ffz = p.ffz.data();
-        [[maybe_unused]] const double half_h = 0.5 * h;
-        for (std::size_t first = begin; first < end; first += kPhiloxLanes) {
-          const std::size_t count = std::min(kPhiloxLanes, end - first);
-          const std::int32_t* tags = &p.tag[first];
-          if (count < kPhiloxLanes) {  // the block's ragged end: pad with tag 0, unused
-            std::copy_n(tags, count, tail_tags.begin());
-            tags = tail_tags.data();
-          }
-          kick_lanes(seed_, static_cast<std::uint64_t>(step), tags, kicks);
-#pragma omp simd
-          for (std::size_t l = 0; l < count; ++l) {
-            const std::size_t i = first + l;
-            double ux = vx[i], uy = vy[i], uz = vz[i];
-            if constexpr (kBooks)
-              partial[5][l] +=
-                  kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
-            if constexpr (kHalfKick) ux += h * fx[i], uy += h * fy[i], uz += h * fz[i];
-            partial[0][l] += ux * ux + uy * uy + uz * uz;
-            ux += amplitude_ * (to_unit32(kicks.word[0][l]) - 0.5);
-            uy += amplitude_ * (to_unit32(kicks.word[1][l]) - 0.5);
-            uz += amplitude_ * (to_unit32(kicks.word[2][l]) - 0.5);
-            partial[1][l] += ux;
-            partial[2][l] += uy;
-            partial[3][l] += uz;
-            partial[4][l] += ux * ux + uy * uy + uz * uz;
-            if constexpr (kBooks) {
-              partial[6][l] +=
-                  kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
-              partial[7][l] += ffx[i], partial[8][l] += ffy[i], partial[9][l] += ffz[i];
-            }
-            vx[i] = ux, vy[i] = uy, vz[i] = uz;
-          }
-        }
-        for (std::size_t k = 0; k < 5 + kExtra; ++k)
-          for (std::size_t l = 0; l < kPhiloxLanes; ++l) acc[k] += partial[k][l];
+  const auto sums = deterministic_range_sum<kSums<kHalfKick, kBooks>>(
+      p.size(), [&](std::size_t begin, std::size_t end, auto& acc) {
+        kick_block<kHalfKick, kBooks>(p, step, h, begin, end, acc);
       });
-  Pass<kExtra> pass;
-  pass.energy_added = finish(n, sums.data(), pass.mean);
-  std::copy_n(sums.begin() + 5, kExtra, pass.extra.begin());
-  return pass;
+  return finish_pass < kBooks ? 5 : 0 > (p.size(), sums);
+}
+
+// One pass: kick, and sum v^2 before and v, v^2 after; kinetic energy after removing the mean
+// velocity V is then sum v^2/2 - N V^2/2, exactly for m = 1. The sums run in kPhiloxLanes
+// lane-wise partials, added in lane order at the end of each fixed block: still independent of
+// the thread count, and the lanes vectorise where a single running sum could not.
+template <bool kHalfKick, bool kBooks, bool kBound>
+void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, std::size_t begin,
+                                   std::size_t end,
+                                   std::array<double, kSums<kHalfKick, kBooks>>& acc,
+                                   [[maybe_unused]] double* kicked_v2max) const {
+  constexpr std::size_t kTotal = kSums<kHalfKick, kBooks>;
+  PhiloxLanes kicks;
+  std::array<std::int32_t, kPhiloxLanes> tail_tags{};
+  alignas(64) std::array<std::array<double, kPhiloxLanes>, kTotal> partial{};
+  alignas(64) std::array<double, kPhiloxLanes> lane_v2max{};
+  // Raw restrict pointers: through the vectors' members the loop does not vectorise.
+  double* __restrict const vx = p.vx.data();
+  double* __restrict const vy = p.vy.data();
+  double* __restrict const vz = p.vz.data();
+  const double* __restrict const fx = p.fx.data();
+  const double* __restrict const fy = p.fy.data();
+  const double* __restrict const fz = p.fz.data();
+  const float* __restrict const ffx = p.ffx.data();
+  const float* __restrict const ffy = p.ffy.data();
+  const float* __restrict const ffz = p.ffz.data();
+  [[maybe_unused]] const double half_h = 0.5 * h;
+  for (std::size_t first = begin; first < end; first += kPhiloxLanes) {
+    const std::size_t count = std::min(kPhiloxLanes, end - first);
+    const std::int32_t* tags = &p.tag[first];
+    if (count < kPhiloxLanes) {  // the block's ragged end: pad with tag 0, unused
+      std::copy_n(tags, count, tail_tags.begin());
+      tags = tail_tags.data();
+    }
+    kick_lanes(seed_, static_cast<std::uint64_t>(step), tags, kicks);
+#pragma omp simd
+    for (std::size_t l = 0; l < count; ++l) {
+      const std::size_t i = first + l;
+      double ux = vx[i], uy = vy[i], uz = vz[i];
+      if constexpr (kBooks)
+        partial[5][l] +=
+            kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
+      if constexpr (kHalfKick) ux += h * fx[i], uy += h * fy[i], uz += h * fz[i];
+      partial[0][l] += ux * ux + uy * uy + uz * uz;
+      ux += amplitude_ * (to_unit32(kicks.word[0][l]) - 0.5);
+      uy += amplitude_ * (to_unit32(kicks.word[1][l]) - 0.5);
+      uz += amplitude_ * (to_unit32(kicks.word[2][l]) - 0.5);
+      partial[1][l] += ux;
+      partial[2][l] += uy;
+      partial[3][l] += uz;
+      partial[4][l] += ux * ux + uy * uy + uz * uz;
+      if constexpr (kBooks) {
+        partial[6][l] +=
+            kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
+        partial[7][l] += ffx[i], partial[8][l] += ffy[i], partial[9][l] += ffz[i];
+      }
+      vx[i] = ux, vy[i] = uy, vz[i] = uz;
+    }
+    if constexpr (kBound) {  // a loop of its own: in the one above, it spilled the partials
+#pragma omp simd
+      for (std::size_t l = 0; l < count; ++l) {
+        const std::size_t i = first + l;
+        const double kx = vx[i] + h * fx[i], ky = vy[i] + h * fy[i], kz = vz[i] + h * fz[i];
+        lane_v2max[l] = std::max(lane_v2max[l], kx * kx + ky * ky + kz * kz);
+      }
+    }
+  }
+  for (std::size_t k = 0; k < kTotal; ++k)
+    for (std::size_t l = 0; l < kPhiloxLanes; ++l) acc[k] += partial[k][l];
+  if constexpr (kBound)
+    *kicked_v2max =
+        std::max(*kicked_v2max, *std::max_element(lane_v2max.begin(), lane_v2max.end()));
 }
 
 }  // namespace granular::md

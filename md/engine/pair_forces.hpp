@@ -6,16 +6,9 @@
 // dissipative part only, and the scheme stays explicit and symmetric.
 #pragma once
 
-#include <algorithm>
-#include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <thread>
-#include <vector>
-
-#include <omp.h>
 
 #include "box.hpp"
 #include "contact_laws.hpp"
@@ -23,6 +16,7 @@
 #include "pair_arrays.hpp"
 #include "pair_rows_avx512.hpp"
 #include "particles.hpp"
+#include "slab_sweep.hpp"
 
 namespace granular::md {
 
@@ -129,91 +123,16 @@ bool pair_rows(const PairArrays& a, const NeighborList& list, const Box& box,
   return overlap;
 }
 
-// Slab s's turn may come only after that of every slab it shares written particles with and that
-// precedes it in the phase order (neighbor_list.hpp): s - 1 and s + 1 cyclically, and, between
-// slabs 0 and S - 2, the last slab S - 1 that both write. Calls visit(q) for each such q.
-template <class Visit>
-void for_each_earlier_conflict(std::size_t s, std::size_t slabs, Visit&& visit) {
-  if (slabs < 3) return;  // one slab
-  auto earlier = [&](std::size_t q) {
-    if (q % 3 < s % 3) visit(q);
-  };
-  earlier((s + slabs - 1) % slabs);
-  earlier((s + 1) % slabs);
-  if (s == slabs - 2) earlier(0);
-}
-
-// Spins for up to 100 microseconds (a few slabs' work), then polls with short sleeps. Spinning or
-// yielding without end held the very thread waited for off its core where there are more threads
-// than free cores: the unit tests, two processes of two threads on two cores, ran 20x longer.
-// Not std::atomic::wait with notify_all: with it the CLI test hung (timed out) in two of
-// about five suite runs (we take it for a lost wake-up: GCC 12's notify skips the futex when it
-// sees no waiter, and a release store may pass that check); a poll cannot miss the flag.
-inline void wait_until_done(const std::atomic<int>& flag) {
-  const auto start = std::chrono::steady_clock::now();
-  while (flag.load(std::memory_order_acquire) == 0) {
-    if (std::chrono::steady_clock::now() - start < std::chrono::microseconds(100)) {
-      for (int k = 0; k < 32 && flag.load(std::memory_order_relaxed) == 0; ++k) {
-#if defined(__x86_64__) || defined(__i386__)
-        __builtin_ia32_pause();  // frees the core's shared resources while spinning
-#endif
-      }
-    } else {
-      std::this_thread::sleep_for(std::chrono::microseconds(20));
-    }
-  }
-}
-
-// Runs slabs [first, last), one thread's run, each once, calling run(s): in an order that
-// puts every slab after the earlier-phase slabs of the run that it shares particles with.
-//
-// First the slabs near the ends of the run that a neighbouring thread's slabs may wait for:
-// the phase-0 slabs within two of an end, then the phase-1 slabs within one. Their phase-0
-// neighbours are then done, by this thread or the neighbour, and phase-0 slabs wait for
-// nothing, so none of these waits long and none waits on a thread's sweep. Swept last, as they
-// were, they held the neighbour up at the end of the call: with two threads at phi = 0.40 the
-// second thread waited a quarter of its time there. Measured against the plain sweeps: +4%
-// (phi = 0.40, conservative, 2T), +2.5% (phi = 0.10), the same with friction.
-//
-// Then one sweep over the rest (phase by phase, a thread swept its particles three times per
-// call, from memory at N = 350000). Upward: 0, 1, 3, 2, 4, 6, 5, ... (a phase-2 slab right
-// after the phase-0 slab that follows it); downward, whole triples (3m, 3m+1, 3m+2) from the
-// top. Neighbouring threads run in opposite directions, so that their sweeps start, or finish,
-// at their common boundary together: with all threads upward, the second thread's first slab
-// waited for the first thread's last one, and two threads ran as one.
-template <class Run>
-void run_in_turn(std::size_t first, std::size_t last, bool upward, Run&& run) {
-  auto from_end = [&](std::size_t k) { return std::min(k - first, last - 1 - k); };
-  auto early = [&](std::size_t k) {
-    return (k % 3 == 0 && from_end(k) <= 2) || (k % 3 == 1 && from_end(k) <= 1);
-  };
-  for (std::size_t phase : {0, 1})
-    for (std::size_t k = first; k < last; ++k)
-      if (k % 3 == phase && early(k)) run(k);
-  auto sweep = [&](std::size_t k) {
-    if (!early(k)) run(k);
-  };
-  if (upward) {
-    for (std::size_t k = first; k <= last; ++k) {
-      if (k < last && k % 3 != 2) sweep(k);
-      if (k > first && (k - 1) % 3 == 2) sweep(k - 1);
-    }
-  } else if (last > first) {
-    for (std::size_t triple = (last - 1) / 3 + 1; triple-- > first / 3;)
-      for (std::size_t k = std::max(first, 3 * triple); k < std::min(last, 3 * triple + 3); ++k)
-        sweep(k);
-  }
-}
-
 // Adds the pair forces to forces the caller has zeroed (the engine does it in the first
-// half-kick's pass, the last to read the old ones, and before its first force call).
+// half-kick's pass, the last to read the old ones, and before its first force call); with
+// `hooks`, a swept step's kick, drift and finish around the rows (slab_sweep.hpp), and then the
+// hooks zero them.
 template <class Law>
 CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Box& box,
-                                const ShellPotential& shell, const Law& law) {
+                                const ShellPotential& shell, const Law& law,
+                                SweepHooks* hooks = nullptr) {
   const std::size_t n = p.size();
   const PairArrays a = PairArrays::of<Law>(p);
-  const std::vector<std::size_t>& slab = list.slabs();
-  const std::size_t slabs = slab.size() - 1;
   // The slabs take their turns in the three phases (neighbor_list.hpp), with no barrier between
   // phases: each thread runs a contiguous run of slabs (about the particles that it kicks,
   // zeroes and drifts, so the forces' cache lines stay with it), and a slab waits only for
@@ -221,7 +140,6 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
   // receives its terms in the phase order whatever the thread count, and a thread is not held
   // up by the whole phase: with 27 slabs (N = 32000, phi = 0.40) a barrier per phase left one
   // thread 5 slabs and the other 4 in each phase.
-  std::vector<std::atomic<int>> done(slabs);
   auto rows = [&](std::size_t begin, std::size_t end) {
 #if GRANULAR_AVX512_PAIRS
     return pair_rows_avx512(a, list, box, shell, law, begin, end);
@@ -229,24 +147,15 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
     return pair_rows(a, list, box, shell, law, begin, end);
 #endif
   };
-  bool overlap = false;
   // Below a thousand particles a force call takes microseconds, less than waking a thread; and
   // the order of the terms does not depend on the thread count, so one thread gives the same bits.
   constexpr std::size_t kParallelFrom = 1024;
-#pragma omp parallel reduction(|| : overlap) if (n >= kParallelFrom)
-  {
-    const auto threads = static_cast<std::size_t>(omp_get_num_threads());
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const std::size_t first = slabs * t / threads, last = slabs * (t + 1) / threads;
-    auto run = [&](std::size_t s) {
-      for_each_earlier_conflict(s, slabs, [&](std::size_t q) { wait_until_done(done[q]); });
-      overlap = rows(slab[s], slab[s + 1]) || overlap;
-      done[s].store(1, std::memory_order_release);
-    };
-    run_in_turn(first, last, /*upward=*/t % 2 == 0, run);  // neighbours in opposite directions
-  }
+  const SweepOutcome swept = sweep_slabs(list.slabs(), n, rows, hooks, n >= kParallelFrom);
   CoreOverlap result;
-  if (overlap) {  // rare: find the worst pair serially, for the error message
+  // A stopped sweep's forces are discarded (SweepHooks::prepare), and a pair inside the core
+  // will be found again by the forces computed after the rebuild.
+  if (swept.rows_flagged &&
+      !swept.stopped) {  // rare: find the worst pair serially, for the error message
     for (std::size_t i = 0; i < n; ++i)
       for (std::int32_t k = 0; k < list.count(i); ++k) {
         const std::int32_t j = list.neighbors(i)[k];

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include <fmt/format.h>
 #include <omp.h>
 
 #include "atomic_file.hpp"
@@ -233,6 +234,50 @@ TEST(Reproducibility, HeatedStepsRemoveTheMeanInTheNextPassExactly) {
       EXPECT_EQ(fused.friction_work(), single.friction_work());
     }
   }
+}
+
+// A swept step (swept_step.cpp: the kick and drift, the rows and the heating slab by slab) runs
+// the same operations as the separate passes, so it gives the same bits: for each model, on 1,
+// 2 and 3 threads, over 240 steps in calls of 40 with several list builds, in which the
+// unheated sweeps stop and rebuild and the heated ones give way to the passes near each build.
+// A mutant that finishes a block before its last writer slab's rows, drifts a slab twice or
+// not at all, or sums the blocks in another order fails this.
+TEST(Reproducibility, SweptStepsGiveTheBitsOfSeparatePasses) {
+  const md::Box box(std::cbrt(6000 * M_PI / 6.0 / 0.3));
+  const md::Particles start = md::relaxed_lattice(6000, box, 1.0, 5, md::Physics{}, 100);
+  using Sweeping = md::Engine::SweptSteps;
+  // Conservative; frictional free cooling, unbooked (swept like the conservative model); heated;
+  // heated with friction; and with the friction's books.
+  for (const int model : {0, 4, 1, 2, 3}) {
+    md::Physics physics;
+    if (model >= 1 && model <= 3) physics.xi = 0.4;
+    if (model >= 2) physics.mu = 0.1;
+    physics.book_friction_work = model == 3;
+    for (const int threads : {1, 2, 3}) {
+      omp_set_num_threads(threads);
+      md::Engine swept(start, box, physics), passes(start, box, physics);
+      swept.set_swept_steps(Sweeping::kAlways);
+      passes.set_swept_steps(Sweeping::kNever);
+      for (int call = 0; call < 6; ++call) swept.run_steps(40), passes.run_steps(40);
+      const std::string what = fmt::format("model {}, {} threads", model, threads);
+      ASSERT_GT(swept.neighbor_list().builds(), 3) << what;
+      EXPECT_EQ(passes.swept_steps(), 0) << what;
+      // Unheated, every step is swept; heated, all but the first of each call and those near a
+      // build (about one in ten here).
+      if (model == 0 || model == 4) {
+        EXPECT_EQ(swept.swept_steps(), 240) << what;
+      } else {
+        EXPECT_GT(swept.swept_steps(), 180) << what;
+      }
+      EXPECT_TRUE(same_bits(swept.particles(), passes.particles())) << what;
+      EXPECT_EQ(swept.particles().fx, passes.particles().fx) << what;
+      EXPECT_EQ(swept.heating_work(), passes.heating_work()) << what;
+      if (model == 3) {
+        EXPECT_EQ(swept.friction_work(), passes.friction_work()) << what;
+      }
+    }
+  }
+  omp_set_num_threads(2);
 }
 
 TEST(RunDirectory, RefusesADirectoryOfAnotherScene) {

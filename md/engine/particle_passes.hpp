@@ -1,0 +1,244 @@
+// The engine's passes over the particles, each on a range so that a step can run them slab by slab:
+// the kicks, the drift, the forces' zeroing and the friction's books (engine.cpp, swept_step.cpp).
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <optional>
+
+#include "box.hpp"
+#include "neighbor_list.hpp"
+#include "particles.hpp"
+
+namespace granular::md {
+
+// v += h f for particles [begin, end), kKicks times (the same additions as kKicks passes); with
+// kLessMean, after v -= mean (the same subtraction as the heating's own pass would make); with
+// kZeroForces, f = 0 once read, for the next force call (the kick is the forces' last reader:
+// there the lines are in cache, where a pass of their own had cost 3% of a step, and a memset
+// per array and chunk of 256 particles still 3% of a full step).
+template <int kKicks = 1, bool kLessMean = false, bool kZeroForces = false>
+inline void half_kick(Particles& p, double h, std::size_t begin, std::size_t end,
+                      const std::array<double, 3>& mean = {}) {
+  // Raw restrict pointers: through the vectors' members the compiler must assume the stores may
+  // alias the other arrays' data pointers, and leaves the loop scalar.
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
+  const double mx = mean[0], my = mean[1], mz = mean[2];
+#pragma omp simd
+  for (std::size_t i = begin; i < end; ++i) {
+    if constexpr (kLessMean) vx[i] -= mx, vy[i] -= my, vz[i] -= mz;
+    for (int k = 0; k < kKicks; ++k) {
+      vx[i] += h * fx[i];
+      vy[i] += h * fy[i];
+      vz[i] += h * fz[i];
+    }
+    if constexpr (kZeroForces) fx[i] = 0.0, fy[i] = 0.0, fz[i] = 0.0;
+  }
+}
+
+// The friction parts of [begin, end) set to zero, where they are kept (for the books).
+inline void zero_friction_parts(Particles& p, std::size_t begin, std::size_t end) {
+  if (!p.has_friction_forces()) return;
+  std::fill(p.ffx.begin() + begin, p.ffx.begin() + end, 0.0f);
+  std::fill(p.ffy.begin() + begin, p.ffy.begin() + end, 0.0f);
+  std::fill(p.ffz.begin() + begin, p.ffz.begin() + end, 0.0f);
+}
+
+// All forces zeroed, for the first force call (the steps zero them in their kicks).
+inline void zero_forces(Particles& p, std::size_t begin, std::size_t end) {
+  std::fill(p.fx.begin() + begin, p.fx.begin() + end, 0.0);
+  std::fill(p.fy.begin() + begin, p.fy.begin() + end, 0.0);
+  std::fill(p.fz.begin() + begin, p.fz.begin() + end, 0.0);
+  zero_friction_parts(p, begin, end);
+}
+
+// The friction's books. A kick v_a -> v_b = v_a + h f changes the kinetic energy by
+// h f.(v_a + v_b)/2 exactly, so the friction part f^f does work h f^f.(v_a + h f/2): the balance
+// E(t) - E(0) = W_heating - W_friction then closes up to the conservative integration error of
+// velocity Verlet alone. Both half-kicks that use one force are booked in the pass of the second
+// (the next step's first kick starts from the velocities that pass leaves, less the mean it
+// removes), so the first kick streams no friction data: sums[0] += sum f^f.(v + h f/2) over
+// [begin, end) at the present velocities, and with kTotals also sums[1..3] += sum f^f.
+template <bool kTotals>
+inline void add_friction_power(const Particles& p, double h, std::size_t begin, std::size_t end,
+                               double* sums) {
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict fz = p.fz.data();
+  const float* __restrict ffx = p.ffx.data();
+  const float* __restrict ffy = p.ffy.data();
+  const float* __restrict ffz = p.ffz.data();
+  const double half_h = 0.5 * h;
+  double power = 0.0, sx = 0.0, sy = 0.0, sz = 0.0;
+#pragma omp simd reduction(+ : power, sx, sy, sz)
+  for (std::size_t i = begin; i < end; ++i) {
+    power += kick_power(ffx[i], ffy[i], ffz[i], vx[i], vy[i], vz[i], fx[i], fy[i], fz[i], half_h);
+    if constexpr (kTotals) sx += ffx[i], sy += ffy[i], sz += ffz[i];
+  }
+  sums[0] += power;
+  if constexpr (kTotals) sums[1] += sx, sums[2] += sy, sums[3] += sz;
+}
+
+// x += dt v for particles [begin, end); with kTest, also whether one of them has moved farther
+// than the list's trigger distance since its last build. The positions are not wrapped here but
+// at each rebuild (NeighborList::rebuild): between builds a particle moves less than half the
+// skin, so it stays within skin/2 of [0, L), which every minimum image allows, and its
+// displacement needs no image. That keeps the image counters and the wrap out of the hottest
+// streaming pass (at phi = 0.10 the drift was a fifth of a step).
+template <bool kTest>
+inline bool drift(Particles& p, const NeighborList& list, double dt, std::size_t begin,
+                  std::size_t end) {
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict z = p.z.data();
+  const double* __restrict x0 = list.reference_x().data();
+  const double* __restrict y0 = list.reference_y().data();
+  const double* __restrict z0 = list.reference_z().data();
+  const double trigger2 = list.trigger_distance2();
+  int moved_far = 0;
+#pragma omp simd reduction(| : moved_far)
+  for (std::size_t i = begin; i < end; ++i) {
+    x[i] += dt * vx[i];
+    y[i] += dt * vy[i];
+    z[i] += dt * vz[i];
+    if constexpr (kTest) {
+      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+      moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
+    }
+  }
+  return moved_far != 0;
+}
+
+inline double largest_speed2(const Particles& p, std::size_t begin, std::size_t end) {
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  double v2max = 0.0;
+#pragma omp simd reduction(max : v2max)
+  for (std::size_t i = begin; i < end; ++i)
+    v2max = std::max(v2max, vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
+  return v2max;
+}
+
+// Particles per chunk of the fused passes: small enough that a chunk's velocities are still in
+// L1 when the second operation reads them.
+constexpr std::size_t kChunk = 256;
+
+// Below the trigger distance by more than the rounding of |x - x0|^2 (a few ulps): a chunk
+// whose bound stays below it skips the test.
+inline double untested_distance(const NeighborList& list) {
+  return std::sqrt(list.trigger_distance2()) * (1.0 - 1e-12);
+}
+
+// What kick_and_drift's chunks of [begin, end) found: their largest speed after the kick,
+// whether some chunk ran the displacement test, and whether it found a particle past the trigger.
+struct DriftFindings {
+  double v2max = 0.0;
+  bool tested = false;
+  bool moved_far = false;
+};
+
+// kick_and_drift on particles [begin, end), with `travelled` at the step's start.
+template <int kKicks>
+inline void kick_and_drift_range(Particles& p, double h, const NeighborList& list, double dt,
+                                 double travelled, const std::array<double, 3>* mean,
+                                 std::size_t begin, std::size_t end, DriftFindings& found) {
+  const double untested = untested_distance(list);
+  for (std::size_t c = begin; c < end; c += kChunk) {
+    const std::size_t c_end = std::min(end, c + kChunk);
+    if (mean)
+      half_kick<kKicks, true, true>(p, h, c, c_end, *mean);
+    else
+      half_kick<kKicks, false, true>(p, h, c, c_end);
+    zero_friction_parts(p, c, c_end);
+    const double chunk_v2max = largest_speed2(p, c, c_end);
+    found.v2max = std::max(found.v2max, chunk_v2max);
+    if (travelled + dt * std::sqrt(chunk_v2max) < untested) {
+      drift<false>(p, list, dt, c, c_end);
+    } else {
+      found.tested = true;
+      found.moved_far = drift<true>(p, list, dt, c, c_end) || found.moved_far;
+    }
+  }
+}
+
+// `travelled` after a step whose largest speed after the kick was sqrt(v2max): each
+// coordinate's addition in the drift rounds by at most half an ulp of |x| < 2 L.
+inline double travelled_after(double travelled, double dt, double v2max, const Box& box) {
+  return travelled + dt * std::sqrt(v2max) + 4.0 * box.L * std::numeric_limits<double>::epsilon();
+}
+
+// The first half-kick (kKicks = 2: the last step's second one too; with `mean`, after the last
+// step's heating's mean velocity is removed), the forces' zeroing, the drift and the list's
+// displacement test in one pass over the particles (chunk by chunk; the same operations per
+// particle as separate loops, so the same bits: at low density these streaming passes, not the
+// forces, are most of a step). Returns whether a rebuild is due.
+//
+// `travelled` bounds how far any particle has moved since the last build: each step adds dt
+// times that step's largest speed, and the drift's rounding. A chunk whose own largest speed
+// keeps the bound below the trigger distance cannot trigger, and skips the test: its
+// reference positions, a quarter of the pass's reads, stay in memory. The bound is tight in a
+// dilute gas, whose fastest particle is the one that triggers: at phi = 0.10 the test runs in
+// the last steps before each build only, and the rebuilds come at the same steps.
+template <int kKicks = 1>
+inline bool kick_and_drift(Particles& p, double h, const NeighborList& list, const Box& box,
+                           double dt, double& travelled,
+                           const std::optional<std::array<double, 3>>& mean = std::nullopt) {
+  const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
+  bool moved_far = false;
+  double v2max = 0.0;
+#pragma omp parallel for schedule(static) reduction(|| : moved_far) reduction(max : v2max)
+  for (std::size_t c = 0; c < chunks; ++c) {
+    DriftFindings found;
+    kick_and_drift_range<kKicks>(p, h, list, dt, travelled, mean ? &*mean : nullptr, c * kChunk,
+                                 std::min(n, (c + 1) * kChunk), found);
+    v2max = std::max(v2max, found.v2max);
+    moved_far = moved_far || found.moved_far;
+  }
+  travelled = travelled_after(travelled, dt, v2max, box);
+  return moved_far;
+}
+
+// The largest |v + kKicks h f|^2 (the kicks as separate additions), a particle's speed after
+// the next pass's kick before the mean it removes: swept_step.cpp's bound on that speed.
+template <int kKicks>
+inline double kicked_speed2(const Particles& p, double h, std::size_t begin, std::size_t end) {
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict fz = p.fz.data();
+  double v2max = 0.0;
+#pragma omp simd reduction(max : v2max)
+  for (std::size_t i = begin; i < end; ++i) {
+    double ux = vx[i], uy = vy[i], uz = vz[i];
+    for (int k = 0; k < kKicks; ++k) ux += h * fx[i], uy += h * fy[i], uz += h * fz[i];
+    v2max = std::max(v2max, ux * ux + uy * uy + uz * uz);
+  }
+  return v2max;
+}
+
+// The second half-kick of a step without friction or heating, as a pass of its own.
+inline void second_half_kick(Particles& p, double h) {
+  const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < chunks; ++c)
+    half_kick(p, h, c * kChunk, std::min(n, (c + 1) * kChunk));
+}
+
+}  // namespace granular::md
