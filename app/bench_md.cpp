@@ -50,6 +50,7 @@ struct TimedRun {
   md::Physics physics;
   int threads;
   int steps;
+  md::Engine::SweptSteps sweeping = md::Engine::SweptSteps::kBySize;
 };
 
 // Atom-steps per second of each run in each of `rounds` rounds: rates[run][round]. The runs take
@@ -66,6 +67,7 @@ std::vector<std::vector<double>> interleaved_rates(const std::vector<TimedRun>& 
       const TimedRun& run = runs[i];
       omp_set_num_threads(run.threads);
       md::Engine engine(*run.start, *run.box, run.physics);
+      engine.set_swept_steps(run.sweeping);
       engine.run_steps(10);  // first rebuilds and page faults out of the timing
       const double s = seconds_of([&] { engine.run_steps(run.steps); });
       rates[i].push_back(static_cast<double>(run.start->size()) * run.steps / s);
@@ -105,6 +107,10 @@ int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
   const std::vector<Model> models = {Model::kConservative, Model::kFull, Model::kFullBooked};
   const std::vector<int> thread_counts = {1, 2};
   auto fmt_ratio = [](double r) { return fmt::format("{:.3f}", r); };
+  // At the largest N, if the engine sweeps there, each run also with separate passes.
+  const bool sweeps = sizes.back() >= static_cast<double>(md::Engine::kSweptStepsFrom);
+  BenchTable sweep_table(
+      {"phi", "N", "model", "threads", "swept/passes", "swept/passes_min", "swept/passes_max"});
   for (double phi : {0.10, 0.40}) {
     // Every N, model and thread count of one phi takes its turn in each round, so the ratios
     // across N are interleaved too. The starts: 2000 steps (t = 1, a few collisions per
@@ -122,6 +128,14 @@ int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
         for (int t : thread_counts)
           runs.push_back({&starts[s], &boxes[s], model_physics(m), t,
                           std::max(100, static_cast<int>(3e7 / sizes[s]))});
+    const std::size_t passes_from = runs.size(), largest = sizes.size() - 1;
+    if (sweeps)
+      for (std::size_t m = 0; m < models.size(); ++m)
+        for (std::size_t t = 0; t < thread_counts.size(); ++t) {
+          TimedRun passes = runs[index(largest, m, t)];
+          passes.sweeping = md::Engine::SweptSteps::kNever;
+          runs.push_back(passes);
+        }
     fmt::print(stderr, "bench md: phi {:.2f}, {} rounds of {} runs\n", phi, repeats, runs.size());
     const auto rates = interleaved_rates(runs, repeats);
     for (std::size_t s = 0; s < sizes.size(); ++s)
@@ -139,10 +153,25 @@ int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
           add_spread(t > 0, rates[index(s, m, 0)]);
           row.push_back(fmt_ratio(ratio_spread(rates[index(0, m, t)], own).median));
           table.add(row);
+          if (sweeps && s == largest) {
+            const RatioSpread r =
+                ratio_spread(own, rates[passes_from + m * thread_counts.size() + t]);
+            sweep_table.add({fmt::format("{:.2f}", phi), fmt::format("{:.0f}", sizes[s]),
+                             model_name(models[m]), std::to_string(thread_counts[t]),
+                             fmt_ratio(r.median), fmt_ratio(r.low), fmt_ratio(r.high)});
+          }
         }
   }
   table.print();
   table.write_csv(dir + "/md.csv");
+  if (sweeps) {
+    fmt::print(
+        "steps as one sweep over the slabs (the default from N = {}) against separate passes, "
+        "the same bits:\n",
+        md::Engine::kSweptStepsFrom);
+    sweep_table.print();
+    sweep_table.write_csv(dir + "/md_sweep.csv");
+  }
   const double n_max = sizes.back();
   fmt::print(
       "peak memory at N = {:.0f} (full model with books, phi = 0.40, own process): {:.0f} "
@@ -152,8 +181,8 @@ int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
       "(atom_steps_per_s: the median over {} rounds, in each of which every configuration ran "
       "once; full/conservative, 2T/1T and cost_vs_smallest_N (time per atom-step relative to the "
       "smallest N): medians of the ratios within each round, with their extremes; full+books: "
-      "the friction's work booked, as with [observe] thermo_every)\n-> {}/md.csv\n",
-      repeats, dir);
+      "the friction's work booked, as with [observe] thermo_every)\n-> {}/md.csv{}\n",
+      repeats, dir, sweeps ? ", md_sweep.csv" : "");
   return 0;
 }
 
