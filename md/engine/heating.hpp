@@ -43,15 +43,12 @@ class WhiteNoiseHeating {
   Pass<kBooks ? 5 : 0> kick(Particles& p, std::int64_t step, double h);
   // kick() in parts, for a step that runs each block as soon as its forces are complete
   // (Engine's swept step): the sums of block [begin, end), one of deterministic_range_sum's,
-  // added into acc, and then the pass from the sums of all blocks in block order. With kBound,
-  // also the largest |v + h f|^2 after the noise into *kicked_v2max (the next kick's speed,
-  // before the mean it removes, for the swept step's bound).
+  // added into acc, and then the pass from the sums of all blocks in block order.
   template <bool kHalfKick, bool kBooks>
   static constexpr std::size_t kSums = 5 + (kBooks ? 5 : 0);
-  template <bool kHalfKick, bool kBooks, bool kBound = false>
+  template <bool kHalfKick, bool kBooks>
   void kick_block(Particles& p, std::int64_t step, double h, std::size_t begin, std::size_t end,
-                  std::array<double, kSums<kHalfKick, kBooks>>& acc,
-                  double* kicked_v2max = nullptr) const;
+                  std::array<double, kSums<kHalfKick, kBooks>>& acc) const;
   template <std::size_t kExtra>
   Pass<kExtra> finish_pass(std::size_t n, const std::array<double, 5 + kExtra>& sums) {
     Pass<kExtra> pass;
@@ -94,16 +91,14 @@ WhiteNoiseHeating::Pass<kBooks ? 5 : 0> WhiteNoiseHeating::kick(Particles& p, st
 // velocity V is then sum v^2/2 - N V^2/2, exactly for m = 1. The sums run in kPhiloxLanes
 // lane-wise partials, added in lane order at the end of each fixed block: still independent of
 // the thread count, and the lanes vectorise where a single running sum could not.
-template <bool kHalfKick, bool kBooks, bool kBound>
+template <bool kHalfKick, bool kBooks>
 void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, std::size_t begin,
                                    std::size_t end,
-                                   std::array<double, kSums<kHalfKick, kBooks>>& acc,
-                                   [[maybe_unused]] double* kicked_v2max) const {
+                                   std::array<double, kSums<kHalfKick, kBooks>>& acc) const {
   constexpr std::size_t kTotal = kSums<kHalfKick, kBooks>;
   PhiloxLanes kicks;
   std::array<std::int32_t, kPhiloxLanes> tail_tags{};
   alignas(64) std::array<std::array<double, kPhiloxLanes>, kTotal> partial{};
-  alignas(64) std::array<double, kPhiloxLanes> lane_v2max{};
   // Raw restrict pointers: through the vectors' members the loop does not vectorise.
   double* __restrict const vx = p.vx.data();
   double* __restrict const vy = p.vy.data();
@@ -146,20 +141,9 @@ void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, st
       }
       vx[i] = ux, vy[i] = uy, vz[i] = uz;
     }
-    if constexpr (kBound) {  // a loop of its own: in the one above, it spilled the partials
-#pragma omp simd
-      for (std::size_t l = 0; l < count; ++l) {
-        const std::size_t i = first + l;
-        const double kx = vx[i] + h * fx[i], ky = vy[i] + h * fy[i], kz = vz[i] + h * fz[i];
-        lane_v2max[l] = std::max(lane_v2max[l], kx * kx + ky * ky + kz * kz);
-      }
-    }
   }
   for (std::size_t k = 0; k < kTotal; ++k)
     for (std::size_t l = 0; l < kPhiloxLanes; ++l) acc[k] += partial[k][l];
-  if constexpr (kBound)
-    *kicked_v2max =
-        std::max(*kicked_v2max, *std::max_element(lane_v2max.begin(), lane_v2max.end()));
 }
 
 }  // namespace granular::md

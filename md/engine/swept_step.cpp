@@ -16,7 +16,7 @@
 //   swept only where `travelled` plus dt times a bound on any speed after the kick stays below
 //   the distance at which a chunk is tested at all (particle_passes.hpp). The step before finds
 //   the bound, the largest |v + h f| (the next kick's velocity before the mean it removes) plus
-//   |mean|, in its heating of each block, where the velocities and forces are in cache.
+//   |mean|, over each block right after its heating, where the velocities and forces are in L2.
 #include <cstddef>
 #include <limits>
 #include <stdexcept>
@@ -157,8 +157,10 @@ void Engine::advance_heated_swept() {
   const std::size_t blocks = (p.size() + kReductionBlock - 1) / kReductionBlock;
   std::vector<std::array<double, kSums>> partial(blocks);
   auto heat = [&](SweepFindings& f, std::size_t block, std::size_t begin, std::size_t end) {
-    heating_->kick_block</*kHalfKick=*/true, kFriction, /*kBound=*/true>(
-        p, step_, h, begin, end, partial[block], &f.kicked_v2max);
+    heating_->kick_block</*kHalfKick=*/true, kFriction>(p, step_, h, begin, end, partial[block]);
+    // A pass of its own over the block, in L2: inside the heating's loop, or over each 32
+    // particles after it, this cost 3 to 4 times as much (0.7 against 0.25 ns a particle).
+    f.kicked_v2max = std::max(f.kicked_v2max, kicked_speed2<1>(p, h, begin, end));
   };
   // The bound keeps every particle short of the trigger (heated_step_can_sweep): one past it is a
   // bug here.
