@@ -217,17 +217,12 @@ inline bool kick_and_drift(Particles& p, double h, const NeighborList& list, con
 // the next pass's kick before the mean it removes: swept_step.cpp's bound on that speed.
 template <int kKicks>
 inline double kicked_speed2(const Particles& p, double h, std::size_t begin, std::size_t end) {
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  const double* __restrict fx = p.fx.data();
-  const double* __restrict fy = p.fy.data();
-  const double* __restrict fz = p.fz.data();
+  // Loads only, so the vectors themselves serve: no store can move their data pointers.
   double v2max = 0.0;
 #pragma omp simd reduction(max : v2max)
   for (std::size_t i = begin; i < end; ++i) {
-    double ux = vx[i], uy = vy[i], uz = vz[i];
-    for (int k = 0; k < kKicks; ++k) ux += h * fx[i], uy += h * fy[i], uz += h * fz[i];
+    double ux = p.vx[i], uy = p.vy[i], uz = p.vz[i];
+    for (int k = 0; k < kKicks; ++k) ux += h * p.fx[i], uy += h * p.fy[i], uz += h * p.fz[i];
     v2max = std::max(v2max, ux * ux + uy * uy + uz * uz);
   }
   return v2max;
