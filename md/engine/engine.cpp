@@ -109,7 +109,7 @@ void Engine::compute_forces(SweepHooks* hooks) {
 
 void Engine::run_steps(std::int64_t n) {
   if (n <= 0) return;
-  next_speed_bound_ = std::numeric_limits<double>::infinity();  // the caller may have moved them
+  next_speed_bound_ = std::numeric_limits<double>::infinity();  // the caller may have changed v
   if (!heating_ && !particles_.has_friction_forces()) return advance_fusing_kicks(n);
   for (std::int64_t k = 0; k < n; ++k)
     if (particles_.has_friction_forces())
@@ -166,7 +166,7 @@ void Engine::advance() {
     heating_work_ += pass.energy_added;
     mean_to_remove_ = pass.mean;
     if constexpr (kFriction) book_friction_work(pass.extra, pass.mean);
-    if (sweeps_steps()) find_speed_bound(pass.mean, step_travel);  // for the next step's fusion
+    if (sweeps_steps()) find_speed_bound(pass.mean, step_travel);  // so the next may be swept
   } else if constexpr (kFriction) {
     // The books of both kicks of the present force (book_friction_work): the power at the
     // velocities the second half-kick starts from, then, after it, at those the next one starts

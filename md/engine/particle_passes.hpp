@@ -144,11 +144,10 @@ inline double untested_distance(const NeighborList& list) {
   return std::sqrt(list.trigger_distance2()) * (1.0 - 1e-12);
 }
 
-// What kick_and_drift's chunks of [begin, end) found: their largest speed after the kick,
-// whether some chunk ran the displacement test, and whether it found a particle past the trigger.
+// What kick_and_drift's chunks of [begin, end) found: their largest speed after the kick, and
+// whether the displacement test found a particle past the trigger.
 struct DriftFindings {
   double v2max = 0.0;
-  bool tested = false;
   bool moved_far = false;
 };
 
@@ -170,7 +169,6 @@ inline void kick_and_drift_range(Particles& p, double h, const NeighborList& lis
     if (travelled + dt * std::sqrt(chunk_v2max) < untested) {
       drift<false>(p, list, dt, c, c_end);
     } else {
-      found.tested = true;
       found.moved_far = drift<true>(p, list, dt, c, c_end) || found.moved_far;
     }
   }

@@ -64,13 +64,12 @@ class StepHooks final : public SweepHooks {
         finish_(finish) {}
 
   bool prepare(std::size_t thread, std::size_t begin, std::size_t end) override {
-    DriftFindings& found = found_[thread].drift;
-    const bool before = found.moved_far;
-    found.moved_far = false;
-    kick_and_drift_range<kKicks>(p_, 0.5 * dt_, list_, dt_, travelled_, mean_, begin, end, found);
-    const bool moved_far = found.moved_far;
-    found.moved_far = before || moved_far;
-    return !moved_far;
+    DriftFindings slab;
+    kick_and_drift_range<kKicks>(p_, 0.5 * dt_, list_, dt_, travelled_, mean_, begin, end, slab);
+    DriftFindings& all = found_[thread].drift;
+    all.v2max = std::max(all.v2max, slab.v2max);
+    all.moved_far = all.moved_far || slab.moved_far;
+    return !slab.moved_far;
   }
   void finish_block(std::size_t thread, std::size_t block) override {
     const std::size_t begin = block * kReductionBlock;
@@ -170,7 +169,7 @@ void Engine::advance_heated_swept() {
   std::array<double, kSums> sums{};
   for (const auto& block : partial)
     for (std::size_t k = 0; k < kSums; ++k) sums[k] += block[k];
-  const auto pass = heating_->finish_pass < kFriction ? 5 : 0 > (p.size(), sums);
+  const auto pass = heating_->finish_pass<(kFriction ? 5 : 0)>(p.size(), sums);
   heating_work_ += pass.energy_added;
   mean_to_remove_ = pass.mean;
   if constexpr (kFriction) book_friction_work(pass.extra, pass.mean);
