@@ -147,10 +147,7 @@ void Engine::advance() {
   if (heating_ && sweeps_steps() && heated_step_can_sweep())
     return advance_heated_swept<kFriction>();
   const double dt = physics_.dt, half = 0.5 * dt;
-  if constexpr (kFriction) {  // the first half-kick's friction work, booked ahead
-    friction_work_ += pending_friction_work_;
-    pending_friction_work_ = 0.0;
-  }
+  if constexpr (kFriction) book_first_kick_friction_work();
   // The last step's heating left its mean velocity to this pass (heating.hpp).
   const double before = travelled_;
   const bool rebuild =

@@ -165,6 +165,11 @@ class Engine {
   void book_friction_work(const std::array<double, 5>& sums,
                           const std::array<double, 3>& mean_removed);
   double next_kick_friction_work() const;
+  // The first half-kick's friction work, booked ahead by the last step (book_friction_work).
+  void book_first_kick_friction_work() {
+    friction_work_ += pending_friction_work_;
+    pending_friction_work_ = 0.0;
+  }
   struct NoSetup {};
   Engine(NoSetup, Particles particles, Box box, Physics physics);
 };

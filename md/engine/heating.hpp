@@ -44,11 +44,11 @@ class WhiteNoiseHeating {
   // kick() in parts, for a step that runs each block as soon as its forces are complete
   // (Engine's swept step): the sums of block [begin, end), one of deterministic_range_sum's,
   // added into acc, and then the pass from the sums of all blocks in block order.
-  template <bool kHalfKick, bool kBooks>
+  template <bool kBooks>
   static constexpr std::size_t kSums = 5 + (kBooks ? 5 : 0);
   template <bool kHalfKick, bool kBooks>
   void kick_block(Particles& p, std::int64_t step, double h, std::size_t begin, std::size_t end,
-                  std::array<double, kSums<kHalfKick, kBooks>>& acc) const;
+                  std::array<double, kSums<kBooks>>& acc) const;
   template <std::size_t kExtra>
   Pass<kExtra> finish_pass(std::size_t n, const std::array<double, 5 + kExtra>& sums) {
     Pass<kExtra> pass;
@@ -80,7 +80,7 @@ template <bool kHalfKick, bool kBooks>
 WhiteNoiseHeating::Pass<kBooks ? 5 : 0> WhiteNoiseHeating::kick(Particles& p, std::int64_t step,
                                                                 double h) {
   static_assert(kHalfKick || !kBooks, "the books are of the half-kick's force");
-  const auto sums = deterministic_range_sum<kSums<kHalfKick, kBooks>>(
+  const auto sums = deterministic_range_sum<kSums<kBooks>>(
       p.size(), [&](std::size_t begin, std::size_t end, auto& acc) {
         kick_block<kHalfKick, kBooks>(p, step, h, begin, end, acc);
       });
@@ -93,9 +93,8 @@ WhiteNoiseHeating::Pass<kBooks ? 5 : 0> WhiteNoiseHeating::kick(Particles& p, st
 // the thread count, and the lanes vectorise where a single running sum could not.
 template <bool kHalfKick, bool kBooks>
 void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, std::size_t begin,
-                                   std::size_t end,
-                                   std::array<double, kSums<kHalfKick, kBooks>>& acc) const {
-  constexpr std::size_t kTotal = kSums<kHalfKick, kBooks>;
+                                   std::size_t end, std::array<double, kSums<kBooks>>& acc) const {
+  constexpr std::size_t kTotal = kSums<kBooks>;
   PhiloxLanes kicks;
   std::array<std::int32_t, kPhiloxLanes> tail_tags{};
   alignas(64) std::array<std::array<double, kPhiloxLanes>, kTotal> partial{};

@@ -211,16 +211,14 @@ inline bool kick_and_drift(Particles& p, double h, const NeighborList& list, con
   return moved_far;
 }
 
-// The largest |v + kKicks h f|^2 (the kicks as separate additions), a particle's speed after
-// the next pass's kick before the mean it removes: swept_step.cpp's bound on that speed.
-template <int kKicks>
+// The largest |v + h f|^2, a particle's speed after the next pass's half-kick before the mean it
+// removes: swept_step.cpp's bound on that speed.
 inline double kicked_speed2(const Particles& p, double h, std::size_t begin, std::size_t end) {
   // Loads only, so the vectors themselves serve: no store can move their data pointers.
   double v2max = 0.0;
 #pragma omp simd reduction(max : v2max)
   for (std::size_t i = begin; i < end; ++i) {
-    double ux = p.vx[i], uy = p.vy[i], uz = p.vz[i];
-    for (int k = 0; k < kKicks; ++k) ux += h * p.fx[i], uy += h * p.fy[i], uz += h * p.fz[i];
+    const double ux = p.vx[i] + h * p.fx[i], uy = p.vy[i] + h * p.fy[i], uz = p.vz[i] + h * p.fz[i];
     v2max = std::max(v2max, ux * ux + uy * uy + uz * uz);
   }
   return v2max;

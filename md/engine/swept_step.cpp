@@ -134,7 +134,7 @@ void Engine::find_speed_bound(const std::array<double, 3>& mean, double step_tra
   double v2max = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : v2max) if (n >= kParallelPassFrom)
   for (std::size_t c = 0; c < chunks; ++c)
-    v2max = std::max(v2max, kicked_speed2<1>(p, h, c * kChunk, std::min(n, (c + 1) * kChunk)));
+    v2max = std::max(v2max, kicked_speed2(p, h, c * kChunk, std::min(n, (c + 1) * kChunk)));
   next_speed_bound_ = speed_bound(v2max, mean);
 }
 
@@ -145,21 +145,18 @@ template <bool kFriction>
 void Engine::advance_heated_swept() {
   const double h = 0.5 * physics_.dt;
   Particles& p = particles_;
-  if constexpr (kFriction) {  // the first half-kick's friction work, booked ahead
-    friction_work_ += pending_friction_work_;
-    pending_friction_work_ = 0.0;
-  }
+  if constexpr (kFriction) book_first_kick_friction_work();
   const std::optional<std::array<double, 3>> mean = mean_to_remove_;
   mean_to_remove_.reset();
   ++step_;
-  constexpr std::size_t kSums = WhiteNoiseHeating::kSums<true, kFriction>;
+  constexpr std::size_t kSums = WhiteNoiseHeating::kSums<kFriction>;
   const std::size_t blocks = (p.size() + kReductionBlock - 1) / kReductionBlock;
   std::vector<std::array<double, kSums>> partial(blocks);
   auto heat = [&](SweepFindings& f, std::size_t block, std::size_t begin, std::size_t end) {
     heating_->kick_block</*kHalfKick=*/true, kFriction>(p, step_, h, begin, end, partial[block]);
     // A pass of its own over the block, in L2: inside the heating's loop, or over each 32
     // particles after it, this cost 3 to 4 times as much (0.7 against 0.25 ns a particle).
-    f.kicked_v2max = std::max(f.kicked_v2max, kicked_speed2<1>(p, h, begin, end));
+    f.kicked_v2max = std::max(f.kicked_v2max, kicked_speed2(p, h, begin, end));
   };
   // The bound keeps every particle short of the trigger (heated_step_can_sweep): one past it is a
   // bug here.
