@@ -48,7 +48,10 @@ Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first
   rebuild_list();
   zero_forces(particles_, 0, particles_.size());
   compute_forces();
-  if (particles_.has_friction_forces()) pending_friction_work_ = next_kick_friction_work();
+  if (particles_.has_friction_forces()) {
+    pending_friction_work_ = next_kick_friction_work();
+    zero_friction_parts(particles_, 0, particles_.size());  // zero between steps (Particles)
+  }
 }
 
 // Builds what the physics names (heating; the friction parts for the books, kept if the
@@ -87,6 +90,9 @@ std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
   if (e->heating_) e->heating_->set_draws(saved.random_draws);
   e->list_.restore(e->particles_, box, std::move(saved.list_x), std::move(saved.list_y),
                    std::move(saved.list_z));
+  // Zero between steps (Particles); a checkpoint written before they were may hold the last
+  // force's, whose work its pending_friction_work has booked already.
+  zero_friction_parts(e->particles_, 0, e->particles_.size());
   return e;
 }
 
@@ -175,6 +181,7 @@ void Engine::advance() {
             add_friction_power<false>(p, half, c, c_end, acc.data());
             half_kick(p, half, c, c_end);
             add_friction_power<true>(p, half, c, c_end, acc.data() + 1);
+            zero_friction_parts(p, c, c_end);  // read for the last time (Particles::ffx)
           }
         });
     book_friction_work(sums, {0.0, 0.0, 0.0});

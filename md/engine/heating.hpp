@@ -37,7 +37,8 @@ class WhiteNoiseHeating {
   // half-kick v += h f before the noise (the same operation as a pass of its own, so the same
   // bits); with kBooks as well, the friction's books (Engine::book_friction_work): the power
   // ff.(v + h f/2) of the friction part ff at the velocities before the half-kick and after the
-  // noise, and the total friction force, as Pass::extra = {before, after, sum ffx, ffy, ffz}.
+  // noise, and the total friction force, as Pass::extra = {before, after, sum ffx, ffy, ffz};
+  // then the friction parts are zeroed for the next force call.
   // Separate loops over each 256 particles for those cost 7% of a booked step.
   template <bool kHalfKick, bool kBooks>
   Pass<kBooks ? 5 : 0> kick(Particles& p, std::int64_t step, double h);
@@ -105,9 +106,9 @@ void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, st
   const double* __restrict const fx = p.fx.data();
   const double* __restrict const fy = p.fy.data();
   const double* __restrict const fz = p.fz.data();
-  const float* __restrict const ffx = p.ffx.data();
-  const float* __restrict const ffy = p.ffy.data();
-  const float* __restrict const ffz = p.ffz.data();
+  float* __restrict const ffx = p.ffx.data();
+  float* __restrict const ffy = p.ffy.data();
+  float* __restrict const ffz = p.ffz.data();
   [[maybe_unused]] const double half_h = 0.5 * h;
   for (std::size_t first = begin; first < end; first += kPhiloxLanes) {
     const std::size_t count = std::min(kPhiloxLanes, end - first);
@@ -137,6 +138,7 @@ void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, st
         partial[6][l] +=
             kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
         partial[7][l] += ffx[i], partial[8][l] += ffy[i], partial[9][l] += ffz[i];
+        ffx[i] = 0.0f, ffy[i] = 0.0f, ffz[i] = 0.0f;  // read for the last time (Particles::ffx)
       }
       vx[i] = ux, vy[i] = uy, vz[i] = uz;
     }

@@ -163,7 +163,6 @@ inline void kick_and_drift_range(Particles& p, double h, const NeighborList& lis
       half_kick<kKicks, true, true>(p, h, c, c_end, *mean);
     else
       half_kick<kKicks, false, true>(p, h, c, c_end);
-    zero_friction_parts(p, c, c_end);
     const double chunk_v2max = largest_speed2(p, c, c_end);
     found.v2max = std::max(found.v2max, chunk_v2max);
     if (travelled + dt * std::sqrt(chunk_v2max) < untested) {

@@ -23,6 +23,10 @@ struct Particles {
   std::vector<std::int32_t> tag;
   // The friction part of f, only to book its work (the kicks use the double total f): float is
   // ample for that and saves 12 bytes per particle. Empty unless the friction's work is booked.
+  // Zero between steps: the pass that books a force's work zeroes them as it reads them, in
+  // lines it has loaded anyway. Zeroed in the next step's first pass instead, they were fetched
+  // once more per step: a booked step was 2.5% slower (N = 32000, phi = 0.10, one thread, the
+  // median of 15 interleaved pairs of runs).
   std::vector<float> ffx, ffy, ffz;
 
   explicit Particles(std::size_t n = 0) { resize(n); }

@@ -8,6 +8,7 @@
 
 #include "engine.hpp"
 #include "md_fixtures.hpp"
+#include "particle_passes.hpp"
 
 using namespace granular;
 
@@ -64,7 +65,15 @@ void expect_kernel_matches_reference(md::Particles p, const md::Box& box, double
   md::Engine engine(p, box, physics);  // computes forces at construction (after sorting)
   std::vector<double> ref, ref_friction;
   reference_forces(engine.particles(), box, physics.shell, mu, physics.dt, ref, ref_friction);
+  // The engine's own forces, and, since it zeroes the friction parts once it has booked them,
+  // the kernel once more on its sorted particles and list for those.
   const md::Particles& q = engine.particles();
+  md::Particles kept = q;
+  if (mu > 0) {
+    md::zero_forces(kept, 0, kept.size());
+    md::compute_pair_forces(kept, engine.neighbor_list(), box, physics.shell,
+                            md::SolidFriction{mu, physics.dt});
+  }
   int interacting = 0;
   for (std::size_t i = 0; i < q.size(); ++i) {
     const double scale =
@@ -76,7 +85,9 @@ void expect_kernel_matches_reference(md::Particles p, const md::Box& box, double
     // The friction part, kept in single precision to book the friction work: float rounding
     // of each term and of the sum, a few 1e-7 of the terms' magnitudes.
     if (mu > 0) {
-      const float* ff[3] = {q.ffx.data(), q.ffy.data(), q.ffz.data()};
+      const float* ff[3] = {kept.ffx.data(), kept.ffy.data(), kept.ffz.data()};
+      EXPECT_EQ(kept.fx[i], q.fx[i]);
+      EXPECT_EQ(q.ffx[i], 0.0f) << "the engine zeroes the friction parts between steps";
       for (int c = 0; c < 3; ++c)
         EXPECT_NEAR(ff[c][i], ref_friction[3 * i + c], 1e-5 * scale) << "particle " << i;
     }
