@@ -213,11 +213,19 @@ inline bool kick_and_drift(Particles& p, double h, const NeighborList& list, con
 // The largest |v + h f|^2, a particle's speed after the next pass's half-kick before the mean it
 // removes: swept_step.cpp's bound on that speed.
 inline double kicked_speed2(const Particles& p, double h, std::size_t begin, std::size_t end) {
-  // Loads only, so the vectors themselves serve: no store can move their data pointers.
+  // Raw pointers, as in the other passes: indexed through the vectors, GCC 12 vectorised this
+  // loop with a gather for every load (six per eight particles), and it cost a tenth of a
+  // heated swept step at N = 350000, phi = 0.10 instead of a hundredth.
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict fz = p.fz.data();
   double v2max = 0.0;
 #pragma omp simd reduction(max : v2max)
   for (std::size_t i = begin; i < end; ++i) {
-    const double ux = p.vx[i] + h * p.fx[i], uy = p.vy[i] + h * p.fy[i], uz = p.vz[i] + h * p.fz[i];
+    const double ux = vx[i] + h * fx[i], uy = vy[i] + h * fy[i], uz = vz[i] + h * fz[i];
     v2max = std::max(v2max, ux * ux + uy * uy + uz * uz);
   }
   return v2max;
