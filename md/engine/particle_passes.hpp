@@ -44,6 +44,17 @@ inline void half_kick(Particles& p, double h, std::size_t begin, std::size_t end
   }
 }
 
+// The velocities and forces as plain pointers, for the loops that only read them: indexed
+// through Particles' vectors, GCC 12 vectorised such a loop with a gather for every load (the
+// speed bound's took a tenth of a heated swept step at N = 350000, phi = 0.10, instead of a
+// hundredth). Loads alone need no __restrict.
+struct VelocitiesAndForces {
+  const double *vx, *vy, *vz, *fx, *fy, *fz;
+};
+inline VelocitiesAndForces velocities_and_forces(const Particles& p) {
+  return {p.vx.data(), p.vy.data(), p.vz.data(), p.fx.data(), p.fy.data(), p.fz.data()};
+}
+
 // The friction parts of [begin, end) set to zero, where they are kept (for the books).
 inline void zero_friction_parts(Particles& p, std::size_t begin, std::size_t end) {
   if (!p.has_friction_forces()) return;
@@ -70,12 +81,7 @@ inline void zero_forces(Particles& p, std::size_t begin, std::size_t end) {
 template <bool kTotals>
 inline void add_friction_power(const Particles& p, double h, std::size_t begin, std::size_t end,
                                double* sums) {
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  const double* __restrict fx = p.fx.data();
-  const double* __restrict fy = p.fy.data();
-  const double* __restrict fz = p.fz.data();
+  const auto [vx, vy, vz, fx, fy, fz] = velocities_and_forces(p);
   const float* __restrict ffx = p.ffx.data();
   const float* __restrict ffy = p.ffy.data();
   const float* __restrict ffz = p.ffz.data();
@@ -213,15 +219,7 @@ inline bool kick_and_drift(Particles& p, double h, const NeighborList& list, con
 // The largest |v + h f|^2, a particle's speed after the next pass's half-kick before the mean it
 // removes: swept_step.cpp's bound on that speed.
 inline double kicked_speed2(const Particles& p, double h, std::size_t begin, std::size_t end) {
-  // Raw pointers, as in the other passes: indexed through the vectors, GCC 12 vectorised this
-  // loop with a gather for every load (six per eight particles), and it cost a tenth of a
-  // heated swept step at N = 350000, phi = 0.10 instead of a hundredth.
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  const double* __restrict fx = p.fx.data();
-  const double* __restrict fy = p.fy.data();
-  const double* __restrict fz = p.fz.data();
+  const auto [vx, vy, vz, fx, fy, fz] = velocities_and_forces(p);
   double v2max = 0.0;
 #pragma omp simd reduction(max : v2max)
   for (std::size_t i = begin; i < end; ++i) {
