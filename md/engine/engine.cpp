@@ -90,8 +90,8 @@ std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
   if (e->heating_) e->heating_->set_draws(saved.random_draws);
   e->list_.restore(e->particles_, box, std::move(saved.list_x), std::move(saved.list_y),
                    std::move(saved.list_z));
-  // Zero between steps (Particles); a checkpoint written before they were may hold the last
-  // force's, whose work its pending_friction_work has booked already.
+  // Zero between steps (Particles). A checkpoint from an earlier build may still hold the last
+  // force's friction parts, whose work its pending_friction_work has booked already.
   zero_friction_parts(e->particles_, 0, e->particles_.size());
   return e;
 }
