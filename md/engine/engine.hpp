@@ -93,8 +93,8 @@ class Engine {
   std::uint64_t random_draws() const { return heating_ ? heating_->draws() : 0; }
   // Whether steps run as one sweep over the slabs (swept_step.cpp) or as separate passes: by
   // default swept from kSweptStepsFrom particles. The bits are the same either way; tests and
-  // `bench md` choose. Swept against the passes (README, performance): 1.13x to 1.67x at N =
-  // 350000 on one thread and 1.04x to 1.53x on two, but 0.94x to 1.06x from N = 4000 to 64000
+  // `bench md` choose. Swept against the passes (README, performance): 1.09x to 1.67x at N =
+  // 350000 on one thread and 0.98x to 1.53x on two, but 0.94x to 1.06x from N = 4000 to 64000
   // (one thread, in one process), where the passes stream from L2 or L3 and a sweep only adds
   // its bookkeeping.
   enum class SweptSteps { kBySize, kAlways, kNever };

@@ -130,9 +130,7 @@ inline bool drift(Particles& p, const NeighborList& list, double dt, std::size_t
 }
 
 inline double largest_speed2(const Particles& p, std::size_t begin, std::size_t end) {
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
+  const auto [vx, vy, vz, fx, fy, fz] = velocities_and_forces(p);
   double v2max = 0.0;
 #pragma omp simd reduction(max : v2max)
   for (std::size_t i = begin; i < end; ++i)

@@ -155,7 +155,8 @@ void Engine::advance_heated_swept() {
   auto heat = [&](SweepFindings& f, std::size_t block, std::size_t begin, std::size_t end) {
     heating_->kick_block</*kHalfKick=*/true, kFriction>(p, step_, h, begin, end, partial[block]);
     // A pass of its own over the block, in L2: inside the heating's loop, or over each 32
-    // particles after it, this cost 3 to 4 times as much (0.7 against 0.25 ns a particle).
+    // particles after it, this cost 3 to 4 times as much (0.7 against 0.25 ns a particle, in a
+    // harness of its own).
     f.kicked_v2max = std::max(f.kicked_v2max, kicked_speed2(p, h, begin, end));
   };
   // The bound keeps every particle short of the trigger (heated_step_can_sweep): one past it is a
