@@ -3,11 +3,19 @@
 #if defined(__AES__)
 #include <Random123/ars.h>
 #include <immintrin.h>
-#else
-#include <Random123/philox.h>
 #endif
 
 namespace granular {
+
+Block128 ars4x32_7(const Block128& counter, const Block128& key) {
+#if defined(__AES__)
+  const r123::ARS4x32::ctr_type c = {{counter[0], counter[1], counter[2], counter[3]}};
+  const auto block = r123::ARS4x32{}(c, {{key[0], key[1], key[2], key[3]}});
+  return {block.v[0], block.v[1], block.v[2], block.v[3]};
+#else
+  return ars4x32_7_software(counter, key);
+#endif
+}
 
 #if defined(__VAES__) && defined(__AVX512F__)
 void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t first,
@@ -40,36 +48,23 @@ void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t fir
 const char* random_blocks_engine() {
   return "ARS-4x32-7, VAES";
 }
-#elif defined(__AES__)
-void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t first,
-                   std::uint32_t* out) {
-  const r123::ARS4x32::key_type k = {{key.seed_low, key.seed_high, key.stream, 0}};
-  for (std::size_t b = 0; b < kBlocksPerCall; ++b) {
-    const std::uint64_t index = first + b;
-    const r123::ARS4x32::ctr_type c = {
-        {static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(index >> 32), kind, 0}};
-    const auto block = r123::ARS4x32{}(c, k);
-    for (int w = 0; w < 4; ++w) out[4 * b + w] = block.v[w];
-  }
-}
-const char* random_blocks_engine() {
-  return "ARS-4x32-7, AES-NI";
-}
 #else
 void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t first,
                    std::uint32_t* out) {
-  const r123::Philox4x32::key_type k = {{key.seed_low, key.seed_high}};
+  const Block128 k = {key.seed_low, key.seed_high, key.stream, 0};
   for (std::size_t b = 0; b < kBlocksPerCall; ++b) {
     const std::uint64_t index = first + b;
-    const r123::Philox4x32::ctr_type c = {{static_cast<std::uint32_t>(index),
-                                           static_cast<std::uint32_t>(index >> 32), kind,
-                                           key.stream}};
-    const auto block = r123::Philox4x32{}(c, k);
-    for (int w = 0; w < 4; ++w) out[4 * b + w] = block.v[w];
+    const Block128 block = ars4x32_7(
+        {static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(index >> 32), kind, 0}, k);
+    for (int w = 0; w < 4; ++w) out[4 * b + w] = block[w];
   }
 }
 const char* random_blocks_engine() {
-  return "Philox4x32-10";
+#if defined(__AES__)
+  return "ARS-4x32-7, AES-NI";
+#else
+  return "ARS-4x32-7, software AES";
+#endif
 }
 #endif
 

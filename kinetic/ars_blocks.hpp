@@ -1,14 +1,19 @@
-// Counter-based random blocks for the serial Monte Carlo streams (DSMC): ARS-4x32-7 (Salmon et
-// al. 2011; Random123's ars.h), seven AES rounds of the counter under a Weyl-stepped key. With
-// AES in hardware a 128-bit block costs about a quarter of a Philox4x32-10 block here (0.4 ns
-// against 1.7 ns, four blocks per VAES instruction), and ARS is Crush-resistant from five rounds.
-// The MD kicks stay on Philox (batched_rng.hpp), whose scalar form needs no AES.
+// Counter-based random blocks for the serial Monte Carlo streams (DSMC): ARS-4x32-7 (Salmon et al.
+// 2011; Random123's ars.h), seven AES rounds of the counter under a Weyl-stepped key. With AES in
+// hardware a 128-bit block costs about a quarter of a Philox4x32-10 block here (0.4 ns against 1.7
+// ns, four blocks per VAES instruction), and ARS is Crush-resistant from five rounds. A target
+// without AES runs the same rounds in software (ars_software.hpp): the same bits on every build.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
+#include "ars_software.hpp"
+
 namespace granular {
+
+// One block: AES-NI where the target has it, else ars4x32_7_software, the same bits.
+Block128 ars4x32_7(const Block128& counter, const Block128& key);
 
 inline constexpr std::size_t kBlocksPerCall = 32;
 
@@ -21,8 +26,8 @@ struct BlockStream {
 void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t first,
                    std::uint32_t* out);
 
-// Which implementation this build runs: "ARS-4x32-7, VAES" / "ARS-4x32-7, AES-NI" (the same
-// bits), or "Philox4x32-10" where the target has no AES (other bits, the same statistics).
+// Which implementation this build runs: "ARS-4x32-7, VAES", "ARS-4x32-7, AES-NI" or
+// "ARS-4x32-7, software AES" (the same bits).
 const char* random_blocks_engine();
 
 }  // namespace granular

@@ -1,10 +1,12 @@
-// The batched generators against Random123: the MD kicks' Philox4x32-10 and the serial streams'
-// ARS-4x32-7 give the same bits on every build path (AVX-512, VAES or scalar), and the normals
-// are standard normals.
+// The batched generators against Random123 and FIPS-197: the software AES round and ARS-4x32-7
+// that every path must reproduce, the MD kicks' Philox lanes, and the serial streams' blocks give
+// the same bits on every build path (VAES, AES-NI or software), and the normals are standard
+// normals.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -15,6 +17,73 @@
 
 namespace granular {
 namespace {
+
+Block128 from_hex(const char* hex) {  // FIPS-197's byte order: byte 0 first
+  Block128 b{};
+  for (int i = 0; i < 16; ++i) {
+    unsigned byte = 0;
+    std::sscanf(hex + 2 * i, "%2x", &byte);
+    b[i / 4] |= byte << (8 * (i % 4));
+  }
+  return b;
+}
+
+// FIPS-197, Appendix B: the start of round 1 and its round key give the start of round 2.
+TEST(BatchedRng, SoftwareAesRoundIsFips197) {
+  static_assert(ars_detail::kSbox[0x00] == 0x63 && ars_detail::kSbox[0x53] == 0xed &&
+                ars_detail::kSbox[0xff] == 0x16);
+  EXPECT_EQ(aes_round<true>(from_hex("193de3bea0f4e22b9ac68d2ae9f84808"),
+                            from_hex("a0fafe1788542cb123a339392a6c7605")),
+            from_hex("a49c7ff2689f352b6b5bea43026a5049"));
+}
+
+// FIPS-197, Appendix B end to end: AES-128 of its plaintext under its key (the key expansion
+// written here), nine full rounds and a last one.
+TEST(BatchedRng, SoftwareAesCipherIsFips197) {
+  std::array<std::uint8_t, 176> schedule{};  // eleven round keys, byte by byte
+  const Block128 key = from_hex("2b7e151628aed2a6abf7158809cf4f3c");
+  for (int i = 0; i < 16; ++i) schedule[i] = static_cast<std::uint8_t>(key[i / 4] >> (8 * (i % 4)));
+  std::uint8_t rcon = 1;
+  for (int i = 16; i < 176; i += 4) {
+    std::array<std::uint8_t, 4> t = {schedule[i - 4], schedule[i - 3], schedule[i - 2],
+                                     schedule[i - 1]};
+    if (i % 16 == 0) {  // RotWord, SubWord, Rcon
+      t = {static_cast<std::uint8_t>(ars_detail::kSbox[t[1]] ^ rcon), ars_detail::kSbox[t[2]],
+           ars_detail::kSbox[t[3]], ars_detail::kSbox[t[0]]};
+      rcon = ars_detail::times_x(rcon);
+    }
+    for (int b = 0; b < 4; ++b) schedule[i + b] = schedule[i - 16 + b] ^ t[b];
+  }
+  const auto round_key = [&](int r) {
+    Block128 k{};
+    for (int i = 0; i < 16; ++i) k[i / 4] |= std::uint32_t{schedule[16 * r + i]} << (8 * (i % 4));
+    return k;
+  };
+  Block128 state = from_hex("3243f6a8885a308d313198a2e0370734");
+  for (int w = 0; w < 4; ++w) state[w] ^= round_key(0)[w];
+  for (int r = 1; r < 10; ++r) state = aes_round<true>(state, round_key(r));
+  EXPECT_EQ(aes_round<false>(state, round_key(10)), from_hex("3925841d02dc09fbdc118597196a0b32"));
+}
+
+#if R123_USE_AES_NI
+// The software rounds against Random123's ARS-4x32-7 on AES-NI, for random counters and keys;
+// and ars4x32_7, whichever path this build takes, against both.
+TEST(BatchedRng, SoftwareArsIsRandom123Ars) {
+  SequentialRng source(5, Stream::kLatticeVacancies);
+  const auto word = [&] { return static_cast<std::uint32_t>(source.bits()); };
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Block128 counter = {word(), word(), word(), word()},
+                   key = {word(), word(), word(), word()};
+    const auto expected = r123::ARS4x32{}({{counter[0], counter[1], counter[2], counter[3]}},
+                                          {{key[0], key[1], key[2], key[3]}});
+    const Block128 software = ars4x32_7_software(counter, key), built = ars4x32_7(counter, key);
+    for (int w = 0; w < 4; ++w) {
+      ASSERT_EQ(software[w], expected.v[w]) << "trial " << trial;
+      ASSERT_EQ(built[w], expected.v[w]) << "trial " << trial;
+    }
+  }
+}
+#endif
 
 TEST(BatchedRng, PhiloxLanesAreRandom123Philox4x32) {
   SequentialRng source(5, Stream::kLatticeVacancies);
