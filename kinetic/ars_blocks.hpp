@@ -1,8 +1,9 @@
-// Counter-based random blocks for the serial Monte Carlo streams (DSMC): ARS-4x32-7 (Salmon et al.
-// 2011; Random123's ars.h), seven AES rounds of the counter under a Weyl-stepped key. With AES in
-// hardware a 128-bit block costs about a quarter of a Philox4x32-10 block here (0.4 ns against 1.7
-// ns, four blocks per VAES instruction), and ARS is Crush-resistant from five rounds. A target
-// without AES runs the same rounds in software (ars_software.hpp): the same bits on every build.
+// Counter-based random blocks for the hot loops, the serial Monte Carlo streams (DSMC) and the
+// MD kicks (batched_rng.hpp): ARS-4x32-7 (Salmon et al. 2011; Random123's ars.h), seven AES
+// rounds of the counter under a Weyl-stepped key. With AES in hardware a 128-bit block costs
+// about a quarter of a Philox4x32-10 block here (0.4 ns against 1.7 ns, four blocks per VAES
+// instruction), and ARS is Crush-resistant from five rounds. A target without AES runs the same
+// rounds in software (ars_software.hpp): the same bits on every build.
 #pragma once
 
 #include <cstddef>

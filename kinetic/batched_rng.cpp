@@ -19,71 +19,66 @@ extern "C" __m512 _ZGVeN16v_logf(__m512);
 namespace granular {
 namespace {
 
-// Philox4x32 constants (Salmon et al. 2011), as in Random123.
-constexpr std::uint32_t kMultiplier0 = 0xD2511F53u, kMultiplier1 = 0xCD9E8D57u;
-constexpr std::uint32_t kWeyl0 = 0x9E3779B9u, kWeyl1 = 0xBB67AE85u;
-
 std::uint32_t stream_word(Stream s) {
   return static_cast<std::uint32_t>(s);
 }
 
 }  // namespace
 
-#ifdef GRANULAR_AVX512_RNG
-void philox_lanes(std::uint32_t key0, std::uint32_t key1, PhiloxLanes& lanes) {
-  // One 32-bit word per 64-bit lane, so that _mm512_mul_epu32 gives the full 64-bit products.
-  // The ten rounds are a serial chain of multiplies; kGroups independent chains interleaved keep
-  // the multiplier busy (one chain alone runs at a third of its throughput). Each word lives in
-  // its lane's low half, and the high half is left as it falls: the multiply reads only the low
-  // halves, the xors are bitwise, and the final narrowing keeps the low halves, so masking the
-  // products' low words (a quarter of a round's operations) would change no bit.
-  constexpr std::size_t kGroups = kPhiloxLanes / 8;
-  const __m512i m0 = _mm512_set1_epi64(kMultiplier0), m1 = _mm512_set1_epi64(kMultiplier1);
-  __m512i c[4][kGroups];
-  for (int k = 0; k < 4; ++k)
-    for (std::size_t g = 0; g < kGroups; ++g)
-      c[k][g] = _mm512_cvtepu32_epi64(
-          _mm256_load_si256(reinterpret_cast<const __m256i*>(&lanes.word[k][8 * g])));
-  for (int round = 0; round < 10; ++round) {
-    const __m512i k0 = _mm512_set1_epi64(key0), k1 = _mm512_set1_epi64(key1);
-    for (std::size_t g = 0; g < kGroups; ++g) {
-      const __m512i p0 = _mm512_mul_epu32(c[0][g], m0), p1 = _mm512_mul_epu32(c[2][g], m1);
-      const __m512i n0 = _mm512_xor_si512(_mm512_xor_si512(_mm512_srli_epi64(p1, 32), c[1][g]), k0);
-      const __m512i n2 = _mm512_xor_si512(_mm512_xor_si512(_mm512_srli_epi64(p0, 32), c[3][g]), k1);
-      c[1][g] = p1;
-      c[3][g] = p0;
-      c[0][g] = n0;
-      c[2][g] = n2;
-    }
-    key0 += kWeyl0;
-    key1 += kWeyl1;
+#if defined(GRANULAR_AVX512_RNG) && defined(__VAES__)
+void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags, KickLanes& out) {
+  // Eight particles per pair of registers, four blocks in each: the even particles' counters in
+  // one, the odd ones' in the other (unpacking the step against the tags), and one two-source
+  // permute per output register puts the words back in particle order. Eight registers in flight
+  // hide the AES round's latency, as in random_blocks.
+  constexpr std::size_t kGroups = kKickLanes / 8;
+  const Block128 key = kick_key(seed);
+  const auto key_low = static_cast<long long>(static_cast<std::uint64_t>(key[1]) << 32 | key[0]);
+  const auto key_high = static_cast<long long>(static_cast<std::uint64_t>(key[3]) << 32 | key[2]);
+  const auto weyl_low = static_cast<long long>(0x9E3779B97F4A7C15ull);
+  const auto weyl_high = static_cast<long long>(0xBB67AE8584CAA73Bull);
+  const __m512i weyl = _mm512_set4_epi64(weyl_high, weyl_low, weyl_high, weyl_low);
+  __m512i round_key = _mm512_set4_epi64(key_high, key_low, key_high, key_low);
+  const __m512i steps = _mm512_set1_epi64(static_cast<long long>(step));
+  __m512i v[2 * kGroups];
+  for (std::size_t g = 0; g < kGroups; ++g) {
+    // kick_counter's tag words: the tag widened as static_cast<std::uint64_t> widens an int32.
+    const __m512i wide_tags =
+        _mm512_cvtepi32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(tags + 8 * g)));
+    v[2 * g] = _mm512_xor_si512(_mm512_unpacklo_epi64(steps, wide_tags), round_key);
+    v[2 * g + 1] = _mm512_xor_si512(_mm512_unpackhi_epi64(steps, wide_tags), round_key);
   }
-  for (int k = 0; k < 4; ++k)
-    for (std::size_t g = 0; g < kGroups; ++g)
-      _mm256_store_si256(reinterpret_cast<__m256i*>(&lanes.word[k][8 * g]),
-                         _mm512_cvtepi64_epi32(c[k][g]));
+  for (int round = 1; round < 7; ++round) {
+    round_key = _mm512_add_epi64(round_key, weyl);
+    for (auto& r : v) r = _mm512_aesenc_epi128(r, round_key);
+  }
+  round_key = _mm512_add_epi64(round_key, weyl);
+  for (auto& r : v) r = _mm512_aesenclast_epi128(r, round_key);
+  // Word w of particle p sits at 4 (p / 2) + w of the even register (p even) or of the odd one
+  // (index 16 on): words 0 and 1 of particles 0 to 7 into one register, words 2 and 3 into
+  // another.
+  const __m512i words01 =
+      _mm512_setr_epi32(0, 16, 4, 20, 8, 24, 12, 28, 1, 17, 5, 21, 9, 25, 13, 29);
+  const __m512i words2x =
+      _mm512_setr_epi32(2, 18, 6, 22, 10, 26, 14, 30, 3, 19, 7, 23, 11, 27, 15, 31);
+  for (std::size_t g = 0; g < kGroups; ++g) {
+    const __m512i w01 = _mm512_permutex2var_epi32(v[2 * g], words01, v[2 * g + 1]);
+    const __m512i w2 = _mm512_permutex2var_epi32(v[2 * g], words2x, v[2 * g + 1]);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(&out.word[0][8 * g]),
+                       _mm512_castsi512_si256(w01));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(&out.word[1][8 * g]),
+                       _mm512_extracti64x4_epi64(w01, 1));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(&out.word[2][8 * g]), _mm512_castsi512_si256(w2));
+  }
 }
 #else
-void philox_lanes(std::uint32_t key0, std::uint32_t key1, PhiloxLanes& lanes) {
-  const r123::Philox4x32::key_type key = {{key0, key1}};
-  for (std::size_t l = 0; l < kPhiloxLanes; ++l) {
-    const r123::Philox4x32::ctr_type in = {
-        {lanes.word[0][l], lanes.word[1][l], lanes.word[2][l], lanes.word[3][l]}};
-    const auto out = r123::Philox4x32{}(in, key);
-    for (int k = 0; k < 4; ++k) lanes.word[k][l] = out.v[k];
+void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags, KickLanes& out) {
+  for (std::size_t l = 0; l < kKickLanes; ++l) {
+    const Block128 block = kick_block(seed, step, static_cast<std::uint64_t>(tags[l]));
+    for (int k = 0; k < 3; ++k) out.word[k][l] = block[k];
   }
 }
 #endif
-
-void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags,
-                PhiloxLanes& out) {
-  for (std::size_t l = 0; l < kPhiloxLanes; ++l) {
-    const auto counter = kick_counter(step, static_cast<std::uint64_t>(tags[l]));
-    for (int k = 0; k < 4; ++k) out.word[k][l] = counter.v[k];
-  }
-  const auto key = kick_key(seed);
-  philox_lanes(key.v[0], key.v[1], out);
-}
 
 BatchedRng::BatchedRng(std::uint64_t seed, Stream stream)
     : key_{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),

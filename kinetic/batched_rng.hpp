@@ -1,8 +1,8 @@
-// Random numbers for the hot loops. The MD kicks: Philox4x32-10, 32 counters at a time, on
-// AVX-512 lanes where the build targets it, Random123's scalar Philox4x32 otherwise. The bits
-// are the same on both paths (tests/unit/test_batched_rng.cpp checks them against Random123), so
-// the MD kicks made here are the kicks of rng.hpp's kick_block, bit for bit, at about a fifth of
-// the cost. The serial DSMC stream (BatchedRng) draws on the cheaper ARS blocks instead.
+// Random numbers for the hot loops. The MD kicks: ARS-4x32-7 (ars_blocks.hpp), 32 counters at a
+// time, four per VAES instruction where the build targets AVX-512 and VAES, one block at a time
+// otherwise. The bits are the same on every path (tests/unit/test_batched_rng.cpp checks them),
+// so the MD kicks made here are the kicks of rng.hpp's kick_block, bit for bit. The serial DSMC
+// stream (BatchedRng) draws on the same ARS blocks.
 #pragma once
 
 #include <algorithm>
@@ -15,20 +15,17 @@
 
 namespace granular {
 
-inline constexpr std::size_t kPhiloxLanes = 32;  // a multiple of 8
+inline constexpr std::size_t kKickLanes = 32;  // a multiple of 8
 
-// Philox4x32-10 counters in structure-of-arrays form: word[k][l] is word k of lane l's counter
-// on input and of its random block on output.
-struct PhiloxLanes {
-  alignas(64) std::array<std::array<std::uint32_t, kPhiloxLanes>, 4> word;
+// The kick uniforms of kKickLanes particles in structure-of-arrays form: word[k][l] is uniform k
+// (axis x, y, z) of lane l.
+struct KickLanes {
+  alignas(64) std::array<std::array<std::uint32_t, kKickLanes>, 3> word;
 };
 
-// Replaces the kPhiloxLanes counters by their Philox4x32-10 blocks under the key (key0, key1).
-void philox_lanes(std::uint32_t key0, std::uint32_t key1, PhiloxLanes& lanes);
-
-// The MD white-noise kick uniforms (kick_block's first three words) of kPhiloxLanes particles at
+// The MD white-noise kick uniforms (kick_block's first three words) of kKickLanes particles at
 // one step: out.word[k][l] for particle tags[l], k = 0, 1, 2.
-void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags, PhiloxLanes& out);
+void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags, KickLanes& out);
 
 // A sequential stream of uniforms, 64-bit words, standard normals and points in the unit disc
 // for serial Monte Carlo (DSMC), refilled in blocks from ars_blocks.hpp. Each refill is a pure

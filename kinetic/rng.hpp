@@ -1,11 +1,13 @@
-// Counter-based random numbers (Philox4x64-10). A draw is a pure function of
-// (seed, stream, counter words), so results do not depend on thread count, loop order or restarts.
-// Every stream id of the project is listed here, once.
+// Counter-based random numbers (Philox4x64-10; the MD kicks ARS-4x32-7). A draw is a pure function
+// of (seed, stream, counter words), so results do not depend on thread count, loop order or
+// restarts. Every stream id of the project is listed here, once.
 #pragma once
 
 #include <cstdint>
 
 #include <Random123/philox.h>
+
+#include "ars_blocks.hpp"
 
 namespace granular {
 
@@ -26,22 +28,21 @@ inline double to_unit(std::uint64_t bits) {
   return static_cast<double>(bits >> 11) * 0x1.0p-53;
 }
 
-// The MD kicks: Philox4x32-10 (same 10 rounds, about 15% cheaper per block here than 4x64)
-// keyed by (seed low/high words, stream) with counter (step low/high, tag low/high). A kick needs
-// three uniforms, and 32 bits each resolve u - 1/2 far below anything physical.
-// The layout, in one place: kick_block and the batched kick_lanes (batched_rng.hpp) both use it.
-inline r123::Philox4x32::key_type kick_key(std::uint64_t seed) {
-  return {{static_cast<std::uint32_t>(seed) ^ static_cast<std::uint32_t>(Stream::kWhiteNoise) << 28,
-           static_cast<std::uint32_t>(seed >> 32)}};
+// The MD kicks: ARS-4x32-7 (ars_blocks.hpp) keyed by (seed low/high words, stream, 0) with counter
+// (step low/high, tag low/high). A kick needs three uniforms, and 32 bits each resolve u - 1/2 far
+// below anything physical. The layout, in one place: kick_block and the batched kick_lanes
+// (batched_rng.hpp) both use it.
+inline Block128 kick_key(std::uint64_t seed) {
+  return {static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32),
+          static_cast<std::uint32_t>(Stream::kWhiteNoise), 0};
 }
-inline r123::Philox4x32::ctr_type kick_counter(std::uint64_t step, std::uint64_t tag) {
-  return {{static_cast<std::uint32_t>(step), static_cast<std::uint32_t>(step >> 32),
-           static_cast<std::uint32_t>(tag), static_cast<std::uint32_t>(tag >> 32)}};
+inline Block128 kick_counter(std::uint64_t step, std::uint64_t tag) {
+  return {static_cast<std::uint32_t>(step), static_cast<std::uint32_t>(step >> 32),
+          static_cast<std::uint32_t>(tag), static_cast<std::uint32_t>(tag >> 32)};
 }
 // One particle's kick block (the scalar reference of kick_lanes).
-inline r123::Philox4x32::ctr_type kick_block(std::uint64_t seed, std::uint64_t step,
-                                             std::uint64_t tag) {
-  return r123::Philox4x32{}(kick_counter(step, tag), kick_key(seed));
+inline Block128 kick_block(std::uint64_t seed, std::uint64_t step, std::uint64_t tag) {
+  return ars4x32_7(kick_counter(step, tag), kick_key(seed));
 }
 // Maps 32 random bits to a double uniform in [0, 1).
 inline double to_unit32(std::uint32_t bits) {

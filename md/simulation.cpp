@@ -17,7 +17,9 @@ namespace granular::md {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr char kCheckpointMagic[8] = {'G', 'R', 'N', 'C', 'K', 'P', 'T', '2'};
+// Format 3: the kicks are ARS-4x32-7 (format 2 resumed Philox kicks), and the friction parts,
+// zero between steps, are no longer stored.
+constexpr char kCheckpointMagic[8] = {'G', 'R', 'N', 'C', 'K', 'P', 'T', '3'};
 // Without [run] checkpoint_every, a checkpoint is still written every few minutes of wall time.
 constexpr double kWallCheckpointSeconds = 300.0;
 
@@ -84,8 +86,6 @@ void Simulation::write_checkpoint() const {
     std::vector<double> as_real(a->begin(), a->end());
     write_doubles(out, as_real);
   }
-  for (auto* a : p.friction_arrays())
-    write_doubles(out, std::vector<double>(a->begin(), a->end()));  // exact
   std::vector<double> tags(p.tag.begin(), p.tag.end());
   write_doubles(out, tags);
   write_doubles(out, saved.list_x);
@@ -125,19 +125,11 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
     throw io::IoError(
         fmt::format("'{}' holds {} particles, the scene {}", path, n, scene.system.particles));
   p.resize(n);
-  if (physics_of(scene).books_friction_work()) p.enable_friction_forces();
   for (auto* a : p.real_arrays()) read_doubles(in, *a);
   std::vector<double> buffer;
   for (auto* a : p.image_arrays()) {
     read_doubles(in, buffer);
     a->assign(buffer.begin(), buffer.end());
-  }
-  for (auto* a : p.friction_arrays()) {
-    read_doubles(in, buffer);
-    if (buffer.size() != n)
-      throw io::IoError(fmt::format("'{}' is corrupt (friction forces)", path));
-    std::transform(buffer.begin(), buffer.end(), a->begin(),
-                   [](double v) { return static_cast<float>(v); });
   }
   read_doubles(in, buffer);
   p.tag.assign(buffer.begin(), buffer.end());

@@ -55,7 +55,7 @@ Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first
 }
 
 // Builds what the physics names (heating; the friction parts for the books, kept if the
-// particles carry them: a restore fills them) but neither the list nor the forces.
+// particles carry them) but neither the list nor the forces.
 Engine::Engine(NoSetup, Particles particles, Box box, Physics physics)
     : particles_(std::move(particles)),
       box_(box),
@@ -90,8 +90,8 @@ std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
   if (e->heating_) e->heating_->set_draws(saved.random_draws);
   e->list_.restore(e->particles_, box, std::move(saved.list_x), std::move(saved.list_y),
                    std::move(saved.list_z));
-  // Zero between steps (Particles). A checkpoint from an earlier build may still hold the last
-  // force's friction parts, whose work its pending_friction_work has booked already.
+  // Zero between steps (Particles), whatever a saved state carries: their work is booked in its
+  // pending_friction_work already.
   zero_friction_parts(e->particles_, 0, e->particles_.size());
   return e;
 }

@@ -1,7 +1,8 @@
 // White-noise heating, the paper's rule: after each step, v_{i,a} += sqrt(12 xi^2 dt) (u - 1/2)
 // with u uniform in [0, 1), so one kick has variance xi^2 dt; then the centre-of-mass velocity is
-// subtracted from every particle. The noise of particle `tag` at step `s` is Philox(seed,
-// kWhiteNoise; s, tag): independent of thread count, particle order and restarts.
+// subtracted from every particle. The noise of particle `tag` at step `s` is ARS-4x32-7(seed,
+// kWhiteNoise; s, tag) (rng.hpp's kick_block): independent of thread count, particle order and
+// restarts.
 #pragma once
 
 #include <algorithm>
@@ -89,16 +90,16 @@ WhiteNoiseHeating::Pass<kBooks ? 5 : 0> WhiteNoiseHeating::kick(Particles& p, st
 }
 
 // One pass: kick, and sum v^2 before and v, v^2 after; kinetic energy after removing the mean
-// velocity V is then sum v^2/2 - N V^2/2, exactly for m = 1. The sums run in kPhiloxLanes
+// velocity V is then sum v^2/2 - N V^2/2, exactly for m = 1. The sums run in kKickLanes
 // lane-wise partials, added in lane order at the end of each fixed block: still independent of
 // the thread count, and the lanes vectorise where a single running sum could not.
 template <bool kHalfKick, bool kBooks>
 void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, std::size_t begin,
                                    std::size_t end, std::array<double, kSums<kBooks>>& acc) const {
   constexpr std::size_t kTotal = kSums<kBooks>;
-  PhiloxLanes kicks;
-  std::array<std::int32_t, kPhiloxLanes> tail_tags{};
-  alignas(64) std::array<std::array<double, kPhiloxLanes>, kTotal> partial{};
+  KickLanes kicks;
+  std::array<std::int32_t, kKickLanes> tail_tags{};
+  alignas(64) std::array<std::array<double, kKickLanes>, kTotal> partial{};
   // Raw restrict pointers: through the vectors' members the loop does not vectorise.
   double* __restrict const vx = p.vx.data();
   double* __restrict const vy = p.vy.data();
@@ -110,10 +111,10 @@ void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, st
   float* __restrict const ffy = p.ffy.data();
   float* __restrict const ffz = p.ffz.data();
   [[maybe_unused]] const double half_h = 0.5 * h;
-  for (std::size_t first = begin; first < end; first += kPhiloxLanes) {
-    const std::size_t count = std::min(kPhiloxLanes, end - first);
+  for (std::size_t first = begin; first < end; first += kKickLanes) {
+    const std::size_t count = std::min(kKickLanes, end - first);
     const std::int32_t* tags = &p.tag[first];
-    if (count < kPhiloxLanes) {  // the block's ragged end: pad with tag 0, unused
+    if (count < kKickLanes) {  // the block's ragged end: pad with tag 0, unused
       std::copy_n(tags, count, tail_tags.begin());
       tags = tail_tags.data();
     }
@@ -144,7 +145,7 @@ void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, st
     }
   }
   for (std::size_t k = 0; k < kTotal; ++k)
-    for (std::size_t l = 0; l < kPhiloxLanes; ++l) acc[k] += partial[k][l];
+    for (std::size_t l = 0; l < kKickLanes; ++l) acc[k] += partial[k][l];
 }
 
 }  // namespace granular::md

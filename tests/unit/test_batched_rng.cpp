@@ -1,7 +1,6 @@
 // The batched generators against Random123 and FIPS-197: the software AES round and ARS-4x32-7
-// that every path must reproduce, the MD kicks' Philox lanes, and the serial streams' blocks give
-// the same bits on every build path (VAES, AES-NI or software), and the normals are standard
-// normals.
+// that every path must reproduce, the MD kicks' lanes, and the serial streams' blocks give the
+// same bits on every build path (VAES, AES-NI or software), and the normals are standard normals.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -85,35 +84,18 @@ TEST(BatchedRng, SoftwareArsIsRandom123Ars) {
 }
 #endif
 
-TEST(BatchedRng, PhiloxLanesAreRandom123Philox4x32) {
-  SequentialRng source(5, Stream::kLatticeVacancies);
-  for (int trial = 0; trial < 50; ++trial) {
-    const auto key0 = static_cast<std::uint32_t>(source.bits());
-    const auto key1 = static_cast<std::uint32_t>(source.bits());
-    PhiloxLanes lanes;
-    for (auto& word : lanes.word)
-      for (auto& w : word) w = static_cast<std::uint32_t>(source.bits());
-    const PhiloxLanes input = lanes;
-    philox_lanes(key0, key1, lanes);
-    for (std::size_t l = 0; l < kPhiloxLanes; ++l) {
-      const r123::Philox4x32::ctr_type ctr = {
-          {input.word[0][l], input.word[1][l], input.word[2][l], input.word[3][l]}};
-      const auto expected = r123::Philox4x32{}(ctr, {{key0, key1}});
-      for (int k = 0; k < 4; ++k) ASSERT_EQ(lanes.word[k][l], expected.v[k]) << "lane " << l;
-    }
-  }
-}
-
 TEST(BatchedRng, KickLanesAreTheMdKicks) {
-  std::array<std::int32_t, kPhiloxLanes> tags;
-  for (std::size_t l = 0; l < kPhiloxLanes; ++l) tags[l] = static_cast<std::int32_t>(977 * l + 3);
+  std::array<std::int32_t, kKickLanes> tags;
+  for (std::size_t l = 0; l < kKickLanes; ++l) tags[l] = static_cast<std::int32_t>(977 * l + 3);
   for (const std::uint64_t seed : {1ull, 0x123456789abcdefull})
     for (const std::uint64_t step : {0ull, 7ull, (1ull << 33) + 5}) {
-      PhiloxLanes out;
+      KickLanes out;
       kick_lanes(seed, step, tags.data(), out);
-      for (std::size_t l = 0; l < kPhiloxLanes; ++l) {
-        const auto expected = kick_block(seed, step, static_cast<std::uint64_t>(tags[l]));
-        for (int k = 0; k < 3; ++k) ASSERT_EQ(out.word[k][l], expected.v[k]);
+      for (std::size_t l = 0; l < kKickLanes; ++l) {
+        const Block128 expected = ars4x32_7_software(
+            kick_counter(step, static_cast<std::uint64_t>(tags[l])), kick_key(seed));
+        ASSERT_EQ(kick_block(seed, step, static_cast<std::uint64_t>(tags[l])), expected);
+        for (int k = 0; k < 3; ++k) ASSERT_EQ(out.word[k][l], expected[k]) << "lane " << l;
       }
     }
 }
