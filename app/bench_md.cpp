@@ -12,6 +12,7 @@
 
 #include "bench_support.hpp"
 #include "cli_helpers.hpp"
+#include "estimate.hpp"
 #include "initial_state.hpp"
 #include "plot.hpp"
 
@@ -198,22 +199,20 @@ int bench_md_memory(std::size_t n) {
   return 0;
 }
 
-// Time-averaged T over [from, to] of a heated frictional run, and the wall time it took.
-std::pair<double, double> steady_temperature(const md::Particles& start, const md::Box& box,
-                                             double dt, double from, double to) {
+// T averaged over [from, to] of a heated frictional run, with its error from 20 block averages
+// (blocks of 6 time units over [40, 160], against T's relaxation time 1/(1.5 k sqrt(T_s)), about
+// 4 at phi = 0.10).
+kinetic::Estimate steady_temperature(const md::Particles& start, const md::Box& box, double dt,
+                                     double from, double to) {
   md::Engine engine(start, box, model_physics(Model::kFull, dt));
-  double sum = 0;
-  int samples = 0;
-  const double wall = seconds_of([&] {
-    engine.run_steps(std::llround(from / dt));
-    const std::int64_t every = std::llround(0.1 / dt);
-    for (std::int64_t s = 0; s < std::llround((to - from) / dt); s += every) {
-      engine.run_steps(every);
-      sum += 2.0 * engine.kinetic_energy() / 3.0;
-      ++samples;
-    }
-  });
-  return {sum / samples, wall / to};
+  engine.run_steps(std::llround(from / dt));
+  const std::int64_t every = std::llround(0.1 / dt);
+  std::vector<double> series;
+  for (std::int64_t s = 0; s < std::llround((to - from) / dt); s += every) {
+    engine.run_steps(every);
+    series.push_back(2.0 * engine.kinetic_energy() / 3.0);
+  }
+  return kinetic::block_average(series, 20);
 }
 
 int bench_accuracy(int particles, const std::string& dir) {
@@ -224,7 +223,9 @@ int bench_accuracy(int particles, const std::string& dir) {
   const md::Particles dilute =
       melted_fluid(static_cast<std::size_t>(particles), 0.10, 3, 2000, dilute_box);
   const std::vector<double> dts = {0.002, 0.001, 0.0005, 0.00025, 0.000125};
-  std::vector<double> drift, Ts, wall;
+  constexpr double kAverageFrom = 40.0, kAverageTo = 160.0;
+  std::vector<double> drift, wall;
+  std::vector<kinetic::Estimate> Ts;
   for (double dt : dts) {
     md::Engine engine(dense, box, model_physics(Model::kConservative, dt));
     const double E0 = engine.kinetic_energy() + engine.potential_energy();
@@ -237,26 +238,39 @@ int bench_accuracy(int particles, const std::string& dir) {
     });
     drift.push_back(worst / E0 / 10.0);
     wall.push_back(w / 10.0);
-    Ts.push_back(steady_temperature(dilute, dilute_box, dt, 40.0, 100.0).first);
+    Ts.push_back(steady_temperature(dilute, dilute_box, dt, kAverageFrom, kAverageTo));
     fmt::print(stderr, "bench accuracy: dt {} done\n", dt);
   }
-  BenchTable table({"dt", "energy_excursion_per_time_phi040", "T_s", "T_s_rel_error_vs_smallest_dt",
-                    "wall_s_per_time_phi040"});
+  BenchTable table({"dt", "energy_excursion_per_time_phi040", "T_s", "T_s_error",
+                    "T_s_rel_error_vs_smallest_dt", "its_1_sigma", "wall_s_per_time_phi040"});
+  // The fastest dt whose T_s lies within 1% of the smallest dt's, and whether the runs resolve
+  // that: each T_s is a run of its own (the kicks differ with dt), so the difference carries
+  // both errors.
   std::string fastest = "none";
+  bool resolved = false;
+  const kinetic::Estimate& reference = Ts.back();
   for (std::size_t i = 0; i < dts.size(); ++i) {
-    const double err = Ts[i] / Ts.back() - 1.0;
+    const double err = Ts[i].value / reference.value - 1.0;
+    const double sigma = std::hypot(Ts[i].error / Ts[i].value, reference.error / reference.value);
     table.add({fmt::format("{}", dts[i]), fmt::format("{:.3g}", drift[i]),
-               fmt::format("{:.5f}", Ts[i]), fmt::format("{:+.4f}", err),
+               fmt::format("{:.5f}", Ts[i].value), fmt::format("{:.5f}", Ts[i].error),
+               fmt::format("{:+.4f}", err), fmt::format("{:.4f}", sigma),
                fmt::format("{:.4g}", wall[i])});
-    if (fastest == "none" && std::abs(err) < 0.01) fastest = fmt::format("{}", dts[i]);
+    if (fastest == "none" && std::abs(err) < 0.01) {
+      fastest = fmt::format("{}", dts[i]);
+      resolved = std::abs(err) + 2.0 * sigma < 0.01;
+    }
   }
   table.print();
   table.write_csv(dir + "/accuracy_dt.csv");
   fmt::print(
-      "fastest dt with T_s within 1% of dt = {}: {} (T_s averaged over t in [40, 100], N = {}, phi "
-      "= 0.10; "
-      "its own noise is ~0.3%)\n",
-      dts.back(), fastest, particles);
+      "fastest dt with T_s within 1% of dt = {}: {} ({}; T_s averaged over t in [{}, {}], N = {}, "
+      "phi = 0.10, its error from 20 block averages)\n",
+      dts.back(), fastest,
+      fastest == "none" ? "no dt"
+      : resolved        ? "resolved: within 1% by two sigma"
+                        : "not resolved: two sigma of the difference reach past 1%",
+      kAverageFrom, kAverageTo, particles);
   BenchTable skins({"skin", "atom_steps_per_s_phi040", "relative_to_0.15", "relative_to_0.15_min",
                     "relative_to_0.15_max"});
   const std::vector<double> skin_values = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4};
@@ -277,9 +291,10 @@ int bench_accuracy(int particles, const std::string& dir) {
       "set datafile separator ','\nset logscale xy\nset xlabel 'wall seconds per unit of simulated "
       "time'\n"
       "set ylabel 'error'\nset key top right\n"
-      "plot 'accuracy_dt.csv' u 5:2 w lp pt 7 t 'energy excursion per unit time (phi = 0.40, mu = "
+      "plot 'accuracy_dt.csv' u 7:2 w lp pt 7 t 'energy excursion per unit time (phi = 0.40, mu = "
       "0)', "
-      "'' u 5:(abs($4)+1e-6) w lp pt 5 t '|T_s error| against the smallest dt (phi = 0.10)'");
+      "'' u 7:(abs($5)+1e-6):6 w yerrorlines pt 5 t '|T_s error| against the smallest dt, 1 sigma "
+      "(phi = 0.10)'");
   fmt::print("-> {}/accuracy_dt.csv, accuracy_skin.csv, accuracy_dt.png\n", dir);
   return 0;
 }
