@@ -2,7 +2,9 @@
 
 #if defined(__AES__)
 #include <Random123/ars.h>
-#include <immintrin.h>
+#endif
+#if defined(__VAES__) && defined(__AVX512F__)
+#include "ars_vaes.hpp"
 #endif
 
 namespace granular {
@@ -20,30 +22,15 @@ Block128 ars4x32_7(const Block128& counter, const Block128& key) {
 #if defined(__VAES__) && defined(__AVX512F__)
 void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t first,
                    std::uint32_t* out) {
-  // Four counters per register, eight registers in flight: an AES round has a latency of about
-  // four cycles, so independent blocks keep the unit busy.
-  constexpr std::size_t kRegisters = kBlocksPerCall / 4;
-  // The 128-bit Weyl step and key in every lane (set4 repeats a 256-bit pattern twice).
-  const auto weyl_low = static_cast<long long>(0x9E3779B97F4A7C15ull);
-  const auto weyl_high = static_cast<long long>(0xBB67AE8584CAA73Bull);
-  const __m512i weyl = _mm512_set4_epi64(weyl_high, weyl_low, weyl_high, weyl_low);
-  const auto key_low =
-      static_cast<long long>(static_cast<std::uint64_t>(key.seed_high) << 32 | key.seed_low);
-  const auto key_high = static_cast<long long>(key.stream);
-  __m512i round_key = _mm512_set4_epi64(key_high, key_low, key_high, key_low);
+  constexpr std::size_t kRegisters = kBlocksPerCall / 4;  // four counters per register
   const auto k = static_cast<long long>(kind);
   __m512i v[kRegisters];
   for (std::size_t r = 0; r < kRegisters; ++r) {
     const auto b = static_cast<long long>(first + 4 * r);
-    v[r] = _mm512_xor_si512(_mm512_set_epi64(k, b + 3, k, b + 2, k, b + 1, k, b), round_key);
+    v[r] = _mm512_set_epi64(k, b + 3, k, b + 2, k, b + 1, k, b);
   }
-  for (int round = 1; round < 7; ++round) {
-    round_key = _mm512_add_epi64(round_key, weyl);
-    for (std::size_t r = 0; r < kRegisters; ++r) v[r] = _mm512_aesenc_epi128(v[r], round_key);
-  }
-  round_key = _mm512_add_epi64(round_key, weyl);
-  for (std::size_t r = 0; r < kRegisters; ++r)
-    _mm512_storeu_si512(out + 16 * r, _mm512_aesenclast_epi128(v[r], round_key));
+  ars4x32_7_vaes(v, {key.seed_low, key.seed_high, key.stream, 0});
+  for (std::size_t r = 0; r < kRegisters; ++r) _mm512_storeu_si512(out + 16 * r, v[r]);
 }
 const char* random_blocks_engine() {
   return "ARS-4x32-7, VAES";

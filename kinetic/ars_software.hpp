@@ -9,8 +9,12 @@
 
 namespace granular {
 
-using Block128 =
-    std::array<std::uint32_t, 4>;  // word 0 holds bytes 0 to 3, least significant first
+// 128 bits as four words; word 0 holds bytes 0 to 3, least significant first.
+using Block128 = std::array<std::uint32_t, 4>;
+
+// ARS's 128-bit Weyl step of the key, in two 64-bit halves (Random123's ars.h).
+inline constexpr std::uint64_t kArsWeylLow = 0x9E3779B97F4A7C15ull;
+inline constexpr std::uint64_t kArsWeylHigh = 0xBB67AE8584CAA73Bull;
 
 namespace ars_detail {
 
@@ -83,11 +87,10 @@ constexpr Block128 aes_round(const Block128& in, const Block128& round_key) {
 // ARS-4x32-7 of `counter` under `key`: the counter xored with the key, six AES rounds and a last
 // one, the key stepped before each by the 128-bit Weyl constant in two 64-bit halves.
 constexpr Block128 ars4x32_7_software(const Block128& counter, const Block128& key) {
-  constexpr std::uint64_t kWeylLow = 0x9E3779B97F4A7C15ull, kWeylHigh = 0xBB67AE8584CAA73Bull;
   std::uint64_t key_low = static_cast<std::uint64_t>(key[1]) << 32 | key[0];
   std::uint64_t key_high = static_cast<std::uint64_t>(key[3]) << 32 | key[2];
   const auto round_key = [&] {
-    key_low += kWeylLow, key_high += kWeylHigh;
+    key_low += kArsWeylLow, key_high += kArsWeylHigh;
     return Block128{static_cast<std::uint32_t>(key_low), static_cast<std::uint32_t>(key_low >> 32),
                     static_cast<std::uint32_t>(key_high),
                     static_cast<std::uint32_t>(key_high >> 32)};

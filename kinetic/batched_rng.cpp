@@ -10,6 +10,9 @@
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #define GRANULAR_AVX512_RNG 1
+#if defined(__VAES__)
+#include "ars_vaes.hpp"
+#endif
 // glibc's libmvec (part of libc6; libm.so pulls it in as needed): the 16-lane logf gcc calls
 // under -ffast-math, called directly so that the rest of this file keeps IEEE semantics. Its
 // error is within 4 ulp.
@@ -29,31 +32,18 @@ std::uint32_t stream_word(Stream s) {
 void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags, KickLanes& out) {
   // Eight particles per pair of registers, four blocks in each: the even particles' counters in
   // one, the odd ones' in the other (unpacking the step against the tags), and one two-source
-  // permute per output register puts the words back in particle order. Eight registers in flight
-  // hide the AES round's latency, as in random_blocks.
+  // permute per output register puts the words back in particle order.
   constexpr std::size_t kGroups = kKickLanes / 8;
-  const Block128 key = kick_key(seed);
-  const auto key_low = static_cast<long long>(static_cast<std::uint64_t>(key[1]) << 32 | key[0]);
-  const auto key_high = static_cast<long long>(static_cast<std::uint64_t>(key[3]) << 32 | key[2]);
-  const auto weyl_low = static_cast<long long>(0x9E3779B97F4A7C15ull);
-  const auto weyl_high = static_cast<long long>(0xBB67AE8584CAA73Bull);
-  const __m512i weyl = _mm512_set4_epi64(weyl_high, weyl_low, weyl_high, weyl_low);
-  __m512i round_key = _mm512_set4_epi64(key_high, key_low, key_high, key_low);
   const __m512i steps = _mm512_set1_epi64(static_cast<long long>(step));
   __m512i v[2 * kGroups];
   for (std::size_t g = 0; g < kGroups; ++g) {
     // kick_counter's tag words: the tag widened as static_cast<std::uint64_t> widens an int32.
     const __m512i wide_tags =
         _mm512_cvtepi32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(tags + 8 * g)));
-    v[2 * g] = _mm512_xor_si512(_mm512_unpacklo_epi64(steps, wide_tags), round_key);
-    v[2 * g + 1] = _mm512_xor_si512(_mm512_unpackhi_epi64(steps, wide_tags), round_key);
+    v[2 * g] = _mm512_unpacklo_epi64(steps, wide_tags);
+    v[2 * g + 1] = _mm512_unpackhi_epi64(steps, wide_tags);
   }
-  for (int round = 1; round < 7; ++round) {
-    round_key = _mm512_add_epi64(round_key, weyl);
-    for (auto& r : v) r = _mm512_aesenc_epi128(r, round_key);
-  }
-  round_key = _mm512_add_epi64(round_key, weyl);
-  for (auto& r : v) r = _mm512_aesenclast_epi128(r, round_key);
+  ars4x32_7_vaes(v, kick_key(seed));
   // Word w of particle p sits at 4 (p / 2) + w of the even register (p even) or of the odd one
   // (index 16 on): words 0 and 1 of particles 0 to 7 into one register, words 2 and 3 into
   // another.
