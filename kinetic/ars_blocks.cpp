@@ -29,7 +29,7 @@ void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t fir
     const auto b = static_cast<long long>(first + 4 * r);
     v[r] = _mm512_set_epi64(k, b + 3, k, b + 2, k, b + 1, k, b);
   }
-  ars4x32_7_vaes(v, {key.seed_low, key.seed_high, key.stream, 0});
+  ars4x32_7_vaes(v, key.key());
   for (std::size_t r = 0; r < kRegisters; ++r) _mm512_storeu_si512(out + 16 * r, v[r]);
 }
 const char* random_blocks_engine() {
@@ -38,7 +38,7 @@ const char* random_blocks_engine() {
 #else
 void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t first,
                    std::uint32_t* out) {
-  const Block128 k = {key.seed_low, key.seed_high, key.stream, 0};
+  const Block128 k = key.key();
   for (std::size_t b = 0; b < kBlocksPerCall; ++b) {
     const std::uint64_t index = first + b;
     const Block128 block = ars4x32_7(

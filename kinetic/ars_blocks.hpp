@@ -23,6 +23,7 @@ inline constexpr std::size_t kBlocksPerCall = 32;
 // 32-bit words each, block after block.
 struct BlockStream {
   std::uint32_t seed_low, seed_high, stream;
+  Block128 key() const { return {seed_low, seed_high, stream, 0}; }
 };
 void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t first,
                    std::uint32_t* out);
