@@ -45,4 +45,38 @@ Estimate block_average(const std::vector<double>& series, int blocks) {
   return mean_and_error(means);
 }
 
+CorrelatedMean correlated_mean(const std::vector<double>& series) {
+  constexpr double kWindowFactor = 5.0;  // Sokal's c: 4 to 10; on AR(1) series 5 biases least
+  const std::size_t n = series.size();
+  if (n < 8)
+    throw std::invalid_argument("correlated mean: " + std::to_string(n) +
+                                " samples are too few (at least 8); run longer or sample more "
+                                "often");
+  CorrelatedMean out;
+  for (double x : series) out.value += x;
+  out.value /= static_cast<double>(n);
+  std::vector<double> d(n);
+  for (std::size_t i = 0; i < n; ++i) d[i] = series[i] - out.value;
+  double c0 = 0;
+  for (double x : d) c0 += x * x;
+  c0 /= static_cast<double>(n);
+  if (c0 == 0) return out;  // constant: no error
+  double tau = 0.5;
+  out.window_found = false;
+  for (std::size_t lag = 1; lag <= n / 4; ++lag) {
+    double c = 0;
+    for (std::size_t i = 0; i + lag < n; ++i) c += d[i] * d[i + lag];
+    tau += c / static_cast<double>(n - lag) / c0;
+    if (static_cast<double>(lag) >= kWindowFactor * tau) {
+      out.window_found = true;
+      break;
+    }
+  }
+  // A sum that the noise brought below the uncorrelated value is read as uncorrelated: the
+  // error is then never smaller than independent samples would give.
+  out.tau = std::max(tau, 0.5);
+  out.error = std::sqrt(2.0 * out.tau * c0 / static_cast<double>(n));
+  return out;
+}
+
 }  // namespace granular::kinetic

@@ -25,4 +25,23 @@ Estimate mean_over_runs(const std::vector<double>& values, const std::vector<dou
 // much longer than the correlation time).
 Estimate block_average(const std::vector<double>& series, int blocks = 20);
 
+// Mean of a correlated time series and its standard error sqrt(2 tau var / n), with tau the
+// integrated autocorrelation time in samples, 1/2 + sum of the autocorrelations over lags up to
+// Sokal's window, the smallest M with M >= 5 tau(M) (A. D. Sokal, "Monte Carlo methods in
+// statistical mechanics: foundations and new algorithms", 1997; each lag's autocovariance
+// normalised by its n - t pairs). Blocks not much longer than tau understate the error: 20
+// blocks of a series 30 tau long (the heated MD temperature's 120 time units against its
+// correlation time of about 4) gave 0.69 of the true standard error on AR(1) series and 0.58 on
+// 16 MD seeds; this estimate 0.92 there, and 0.97 from 120 tau on (tests/unit/
+// test_correlated_mean.cpp).
+struct CorrelatedMean {
+  double value = 0, error = 0;
+  double tau = 0.5;  // integrated autocorrelation time in samples; 1/2 for uncorrelated samples
+  // False where no window was found below n/4 lags: the series is too short against its
+  // correlation time, and the error (from the sum up to n/4) is a lower bound.
+  bool window_found = true;
+};
+// Needs at least 8 samples; throws std::invalid_argument otherwise.
+CorrelatedMean correlated_mean(const std::vector<double>& series);
+
 }  // namespace granular::kinetic
