@@ -1,4 +1,5 @@
-// granular bench VERB: md, md-memory, accuracy (bench_md.cpp); ode, dsmc, sde (bench_kinetic.cpp).
+// granular bench VERB: md, md-memory, core, accuracy (bench_md.cpp, bench_accuracy.cpp); ode, dsmc,
+// sde (bench_kinetic.cpp).
 #include "commands.hpp"
 
 namespace granular::app {

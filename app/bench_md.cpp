@@ -1,4 +1,5 @@
-// granular bench md | md-memory | accuracy: MD throughput as ratios, and accuracy against cost.
+// granular bench md | md-memory | core: MD throughput as ratios, peak memory, and the divergent
+// core's safe temperature per dt; `bench accuracy` is registered here too (bench_accuracy.cpp).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,82 +11,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "bench_accuracy.hpp"
+#include "bench_md_runs.hpp"
 #include "bench_support.hpp"
 #include "cli_helpers.hpp"
-#include "estimate.hpp"
 #include "initial_state.hpp"
-#include "plot.hpp"
 
 namespace granular::app {
 namespace {
-
-// The conservative model (mu = 0, no heating), the full model (friction and heating), and the
-// full model with the friction's work booked, as a scene that names thermo runs it.
-enum class Model { kConservative, kFull, kFullBooked };
-
-const char* model_name(Model m) {
-  switch (m) {
-    case Model::kConservative:
-      return "conservative";
-    case Model::kFull:
-      return "full";
-    case Model::kFullBooked:
-      return "full+books";
-  }
-  return "";
-}
-
-md::Physics model_physics(Model model, double dt = 0.0005, double skin = 0.15) {
-  md::Physics ph;
-  ph.dt = dt;
-  ph.skin = skin;
-  if (model != Model::kConservative) ph.mu = 0.1, ph.xi = 0.25;
-  ph.book_friction_work = model == Model::kFullBooked;
-  return ph;
-}
-
-// One timed configuration: `steps` steps of a fresh engine from `start` on `threads` threads.
-struct TimedRun {
-  const md::Particles* start;
-  const md::Box* box;
-  md::Physics physics;
-  int threads;
-  int steps;
-  md::Engine::SweptSteps sweeping = md::Engine::SweptSteps::kBySize;
-};
-
-// Atom-steps per second of each run in each of `rounds` rounds: rates[run][round]. The runs take
-// turns within a round (forward in even rounds, backward in odd ones), so that the runs a ratio
-// compares were timed seconds apart: this machine has slow phases in which every code slows by a
-// quarter to a half, and runs timed one configuration after another put those phases into the
-// ratios. A ratio is then taken within each round and its median over the rounds reported.
-std::vector<std::vector<double>> interleaved_rates(const std::vector<TimedRun>& runs, int rounds) {
-  std::vector<std::vector<double>> rates(runs.size());
-  for (int round = 0; round < rounds; ++round) {
-    fmt::print(stderr, "  round {} of {}\n", round + 1, rounds);
-    for (std::size_t k = 0; k < runs.size(); ++k) {
-      const std::size_t i = round % 2 ? runs.size() - 1 - k : k;
-      const TimedRun& run = runs[i];
-      omp_set_num_threads(run.threads);
-      md::Engine engine(*run.start, *run.box, run.physics);
-      engine.set_swept_steps(run.sweeping);
-      engine.run_steps(10);  // first rebuilds and page faults out of the timing
-      const double s = seconds_of([&] { engine.run_steps(run.steps); });
-      rates[i].push_back(static_cast<double>(run.start->size()) * run.steps / s);
-    }
-  }
-  return rates;
-}
-
-// The median over the rounds of rates a[round] / b[round], and its smallest and largest.
-struct RatioSpread {
-  double median, low, high;
-};
-RatioSpread ratio_spread(const std::vector<double>& a, const std::vector<double>& b) {
-  std::vector<double> r;
-  for (std::size_t k = 0; k < a.size(); ++k) r.push_back(a[k] / b[k]);
-  return {median(r), *std::min_element(r.begin(), r.end()), *std::max_element(r.begin(), r.end())};
-}
 
 // Peak RSS of a child process that holds one engine of n particles (full model with its books,
 // the most it holds; phi = 0.40).
@@ -199,106 +132,6 @@ int bench_md_memory(std::size_t n) {
   return 0;
 }
 
-// T averaged over [from, to] of a heated frictional run, with its error from 20 block averages
-// (blocks of 6 time units over [40, 160], against T's relaxation time 1/(1.5 k sqrt(T_s)), about
-// 4 at phi = 0.10).
-kinetic::Estimate steady_temperature(const md::Particles& start, const md::Box& box, double dt,
-                                     double from, double to) {
-  md::Engine engine(start, box, model_physics(Model::kFull, dt));
-  engine.run_steps(std::llround(from / dt));
-  const std::int64_t every = std::llround(0.1 / dt);
-  std::vector<double> series;
-  for (std::int64_t s = 0; s < std::llround((to - from) / dt); s += every) {
-    engine.run_steps(every);
-    series.push_back(2.0 * engine.kinetic_energy() / 3.0);
-  }
-  return kinetic::block_average(series, 20);
-}
-
-int bench_accuracy(int particles, const std::string& dir) {
-  omp_set_num_threads(2);
-  md::Box box;
-  const md::Particles dense = melted_fluid(static_cast<std::size_t>(particles), 0.40, 2, 2000, box);
-  md::Box dilute_box;
-  const md::Particles dilute =
-      melted_fluid(static_cast<std::size_t>(particles), 0.10, 3, 2000, dilute_box);
-  const std::vector<double> dts = {0.002, 0.001, 0.0005, 0.00025, 0.000125};
-  constexpr double kAverageFrom = 40.0, kAverageTo = 160.0;
-  std::vector<double> drift, wall;
-  std::vector<kinetic::Estimate> Ts;
-  for (double dt : dts) {
-    md::Engine engine(dense, box, model_physics(Model::kConservative, dt));
-    const double E0 = engine.kinetic_energy() + engine.potential_energy();
-    double worst = 0;
-    const double w = seconds_of([&] {
-      for (int k = 0; k < 20; ++k) {
-        engine.run_steps(std::llround(0.5 / dt));
-        worst = std::max(worst, std::abs(engine.kinetic_energy() + engine.potential_energy() - E0));
-      }
-    });
-    drift.push_back(worst / E0 / 10.0);
-    wall.push_back(w / 10.0);
-    Ts.push_back(steady_temperature(dilute, dilute_box, dt, kAverageFrom, kAverageTo));
-    fmt::print(stderr, "bench accuracy: dt {} done\n", dt);
-  }
-  BenchTable table({"dt", "energy_excursion_per_time_phi040", "T_s", "T_s_error",
-                    "T_s_rel_error_vs_smallest_dt", "its_1_sigma", "wall_s_per_time_phi040"});
-  // The fastest dt whose T_s lies within 1% of the smallest dt's, and whether the runs resolve
-  // that: each T_s is a run of its own (the kicks differ with dt), so the difference carries
-  // both errors.
-  std::string fastest = "none";
-  bool resolved = false;
-  const kinetic::Estimate& reference = Ts.back();
-  for (std::size_t i = 0; i < dts.size(); ++i) {
-    const double err = Ts[i].value / reference.value - 1.0;
-    const double sigma = std::hypot(Ts[i].error / Ts[i].value, reference.error / reference.value);
-    table.add({fmt::format("{}", dts[i]), fmt::format("{:.3g}", drift[i]),
-               fmt::format("{:.5f}", Ts[i].value), fmt::format("{:.5f}", Ts[i].error),
-               fmt::format("{:+.4f}", err), fmt::format("{:.4f}", sigma),
-               fmt::format("{:.4g}", wall[i])});
-    if (fastest == "none" && std::abs(err) < 0.01) {
-      fastest = fmt::format("{}", dts[i]);
-      resolved = std::abs(err) + 2.0 * sigma < 0.01;
-    }
-  }
-  table.print();
-  table.write_csv(dir + "/accuracy_dt.csv");
-  fmt::print(
-      "fastest dt with T_s within 1% of dt = {}: {} ({}; T_s averaged over t in [{}, {}], N = {}, "
-      "phi = 0.10, its error from 20 block averages)\n",
-      dts.back(), fastest,
-      fastest == "none" ? "no dt"
-      : resolved        ? "resolved: within 1% by two sigma"
-                        : "not resolved: two sigma of the difference reach past 1%",
-      kAverageFrom, kAverageTo, particles);
-  BenchTable skins({"skin", "atom_steps_per_s_phi040", "relative_to_0.15", "relative_to_0.15_min",
-                    "relative_to_0.15_max"});
-  const std::vector<double> skin_values = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4};
-  std::vector<TimedRun> runs;
-  for (double s : skin_values)
-    runs.push_back({&dense, &box, model_physics(Model::kFull, 0.0005, s), 2, 2000});
-  const auto rates = interleaved_rates(runs, 5);
-  for (std::size_t i = 0; i < skin_values.size(); ++i) {
-    const RatioSpread r = ratio_spread(rates[i], rates[2]);
-    skins.add({fmt::format("{}", skin_values[i]), fmt::format("{:.3g}", median(rates[i])),
-               fmt::format("{:.3f}", r.median), fmt::format("{:.3f}", r.low),
-               fmt::format("{:.3f}", r.high)});
-  }
-  skins.print();
-  skins.write_csv(dir + "/accuracy_skin.csv");
-  validate::make_figure(
-      dir, "accuracy_dt",
-      "set datafile separator ','\nset logscale xy\nset xlabel 'wall seconds per unit of simulated "
-      "time'\n"
-      "set ylabel 'error'\nset key top right\n"
-      "plot 'accuracy_dt.csv' u 7:2 w lp pt 7 t 'energy excursion per unit time (phi = 0.40, mu = "
-      "0)', "
-      "'' u 7:(abs($5)+1e-6):6 w yerrorlines pt 5 t '|T_s error| against the smallest dt, 1 sigma "
-      "(phi = 0.10)'");
-  fmt::print("-> {}/accuracy_dt.csv, accuracy_skin.csv, accuracy_dt.png\n", dir);
-  return 0;
-}
-
 // The divergent core: the smallest head-on relative speed w_max at which one velocity-Verlet
 // step carries a pair inside R1 (head-on is the worst case), for each dt. In a Maxwellian gas the
 // normal relative speed at collision has P(g_n > w) = exp(-w^2 / (4T)) (flux-weighted, reduced
@@ -356,8 +189,9 @@ void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)
   md->add_option("-o,--output", *out, "output directory");
   md->callback([=] {
     set([=] {
+      const auto counts = particle_counts(*sizes, "--sizes");  // before anything is written
       prepare_bench_directory(*out);
-      return bench_md(parse_value_list(*sizes, "--sizes"), *repeats, *out);
+      return bench_md(counts, *repeats, *out);
     });
   });
   auto* memory = bench.add_subcommand("md-memory", "peak RSS of one engine (used by bench md)");
@@ -374,14 +208,28 @@ void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)
     });
   });
   auto* accuracy = bench.add_subcommand(
-      "accuracy", "MD error against wall time: dt and the neighbour-list skin");
+      "accuracy", "MD error against wall time: dt, the neighbour-list skin and the particle count");
   auto particles = std::make_shared<int>(4000);
-  accuracy->add_option("--particles", *particles, "particles");
+  accuracy
+      ->add_option("--particles", *particles,
+                   "particles of the dt table's energy excursion and of the skin table")
+      ->check(CLI::Range(kFewestBenchParticles, 100000000));
+  // A 1% bias in T_s is resolved by two sigma only where a run's T_s is good to about 0.3%: at
+  // N = 4000 one run of 120 time units gives 0.35% (README, performance).
+  auto heated_particles = std::make_shared<int>(16000);
+  accuracy
+      ->add_option("--heated-particles", *heated_particles,
+                   "particles of the dt table's heated T_s runs")
+      ->check(CLI::Range(kFewestBenchParticles, 100000000));
+  auto accuracy_sizes = std::make_shared<std::string>("1000,2000,4000,8000,16000");
+  accuracy->add_option("--sizes", *accuracy_sizes, "particle numbers of the particle-count table");
   accuracy->add_option("-o,--output", *out, "output directory");
   accuracy->callback([=] {
     set([=] {
+      const auto counts =
+          particle_counts(*accuracy_sizes, "--sizes");  // before anything is written
       prepare_bench_directory(*out);
-      return bench_accuracy(*particles, *out);
+      return bench_accuracy(*particles, *heated_particles, counts, *out);
     });
   });
 }

@@ -66,6 +66,16 @@ double peak_rss_bytes() {
   return static_cast<double>(usage.ru_maxrss) * 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
+std::vector<double> particle_counts(const std::string& text, const std::string& option) {
+  std::vector<double> counts = parse_value_list(text, option);
+  for (double n : counts)
+    if (n != std::floor(n) || n < kFewestBenchParticles || n > 1e8)
+      throw std::invalid_argument(
+          fmt::format("{} = '{}': {} is not a particle number (whole numbers from {} to 1e8)",
+                      option, text, n, kFewestBenchParticles));
+  return counts;
+}
+
 md::Particles melted_fluid(std::size_t n, double phi, std::uint64_t seed, int melt_steps,
                            md::Box& box) {
   box = md::Box(std::cbrt(static_cast<double>(n) * M_PI / 6.0 / phi));

@@ -29,6 +29,11 @@ double median(std::vector<double> v);
 double seconds_of(const std::function<void()>& work);
 double peak_rss_bytes();  // the process's peak resident set (getrusage)
 
+// Particle numbers for a benchmark's `option` ("4000,32000"): whole numbers from
+// kFewestBenchParticles to 1e8; throws std::invalid_argument naming the option and the value.
+inline constexpr int kFewestBenchParticles = 100;
+std::vector<double> particle_counts(const std::string& text, const std::string& option);
+
 // A melted fcc fluid of n particles at phi and T = 1, after `melt_steps` elastic steps.
 md::Particles melted_fluid(std::size_t n, double phi, std::uint64_t seed, int melt_steps,
                            md::Box& box);

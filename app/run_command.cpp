@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "atomic_file.hpp"
+#include "cli_helpers.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "run_directory.hpp"
@@ -72,14 +73,6 @@ void print_summary_table(const md::Simulation& sim, const md::RunOutcome& outcom
   fmt::print("{:<28}{:.3g}\n", "atom-steps per second",
              n * static_cast<double>(outcome.steps) / std::max(outcome.wall_seconds, 1e-9));
 }
-
-// Particles below which `run` takes one thread unless told otherwise. A step of a small system
-// is a few tens of microseconds, and a second thread costs more in meeting the first at each of
-// the step's passes than it saves: on a 2-core machine two threads ran 0.66x to 0.84x as
-// fast as one at N = 2000 and 0.84x to 0.90x at N = 4000 (0.10 <= phi <= 0.40, with and without
-// friction and heating; only the dense frictionless gas gained there, 1.21x), and 1.24x to 1.41x
-// at N = 8000 (interleaved runs, medians of 4 to 6). The bits do not depend on the count.
-constexpr std::int64_t kOneThreadBelow = 4000;
 
 }  // namespace
 

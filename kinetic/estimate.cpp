@@ -45,38 +45,58 @@ Estimate block_average(const std::vector<double>& series, int blocks) {
   return mean_and_error(means);
 }
 
-CorrelatedMean correlated_mean(const std::vector<double>& series) {
+std::vector<CorrelatedMean> correlated_means(const std::vector<std::vector<double>>& series) {
   constexpr double kWindowFactor = 5.0;  // Sokal's c: 4 to 10; on AR(1) series 5 biases least
-  const std::size_t n = series.size();
-  if (n < 8)
-    throw std::invalid_argument("correlated mean: " + std::to_string(n) +
+  if (series.empty()) throw std::invalid_argument("correlated mean: no series");
+  std::size_t shortest = series.front().size();
+  for (const auto& s : series) shortest = std::min(shortest, s.size());
+  if (shortest < 8)
+    throw std::invalid_argument("correlated mean: " + std::to_string(shortest) +
                                 " samples are too few (at least 8); run longer or sample more "
                                 "often");
-  CorrelatedMean out;
-  for (double x : series) out.value += x;
-  out.value /= static_cast<double>(n);
-  std::vector<double> d(n);
-  for (std::size_t i = 0; i < n; ++i) d[i] = series[i] - out.value;
-  double c0 = 0;
-  for (double x : d) c0 += x * x;
-  c0 /= static_cast<double>(n);
-  if (c0 == 0) return out;  // constant: no error
+  std::vector<CorrelatedMean> out(series.size());
+  std::vector<std::vector<double>> deviations;
+  std::vector<double> variances;  // each series' c(0); zero for a constant one
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const std::size_t n = series[k].size();
+    for (double x : series[k]) out[k].value += x;
+    out[k].value /= static_cast<double>(n);
+    std::vector<double> d(n);
+    double c0 = 0;
+    for (std::size_t i = 0; i < n; ++i) d[i] = series[k][i] - out[k].value, c0 += d[i] * d[i];
+    deviations.push_back(std::move(d));
+    variances.push_back(c0 / static_cast<double>(n));
+  }
+  std::size_t varying = 0;
+  for (double c0 : variances) varying += c0 > 0;
+  if (varying == 0) return out;  // all constant: no error
+  // The autocorrelation at each lag, averaged over the series that vary.
   double tau = 0.5;
-  out.window_found = false;
-  for (std::size_t lag = 1; lag <= n / 4; ++lag) {
-    double c = 0;
-    for (std::size_t i = 0; i + lag < n; ++i) c += d[i] * d[i + lag];
-    tau += c / static_cast<double>(n - lag) / c0;
-    if (static_cast<double>(lag) >= kWindowFactor * tau) {
-      out.window_found = true;
-      break;
+  bool found = false;
+  for (std::size_t lag = 1; lag <= shortest / 4 && !found; ++lag) {
+    double rho = 0;
+    for (std::size_t k = 0; k < series.size(); ++k) {
+      if (variances[k] == 0) continue;
+      const std::vector<double>& d = deviations[k];
+      double c = 0;
+      for (std::size_t i = 0; i + lag < d.size(); ++i) c += d[i] * d[i + lag];
+      rho += c / static_cast<double>(d.size() - lag) / variances[k];
     }
+    tau += rho / static_cast<double>(varying);
+    found = static_cast<double>(lag) >= kWindowFactor * tau;
   }
   // A sum that the noise brought below the uncorrelated value is read as uncorrelated: the
   // error is then never smaller than independent samples would give.
-  out.tau = std::max(tau, 0.5);
-  out.error = std::sqrt(2.0 * out.tau * c0 / static_cast<double>(n));
+  tau = std::max(tau, 0.5);
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    out[k].tau = tau, out[k].window_found = found;
+    out[k].error = std::sqrt(2.0 * tau * variances[k] / static_cast<double>(series[k].size()));
+  }
   return out;
+}
+
+CorrelatedMean correlated_mean(const std::vector<double>& series) {
+  return correlated_means({series}).front();
 }
 
 }  // namespace granular::kinetic

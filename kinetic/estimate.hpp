@@ -32,7 +32,7 @@ Estimate block_average(const std::vector<double>& series, int blocks = 20);
 // normalised by its n - t pairs). Blocks not much longer than tau understate the error: 20
 // blocks of a series 30 tau long (the heated MD temperature's 120 time units against its
 // correlation time of about 4) gave 0.69 of the true standard error on AR(1) series and 0.58 on
-// 16 MD seeds; this estimate 0.92 there, and 0.97 from 120 tau on (tests/unit/
+// 16 MD seeds; this estimate 0.93 there, and 0.98 at 120 tau (tests/unit/
 // test_correlated_mean.cpp).
 struct CorrelatedMean {
   double value = 0, error = 0;
@@ -43,5 +43,12 @@ struct CorrelatedMean {
 };
 // Needs at least 8 samples; throws std::invalid_argument otherwise.
 CorrelatedMean correlated_mean(const std::vector<double>& series);
+// Series of one correlation time sampled alike (runs that differ only in what leaves it, as the
+// heated temperature's runs at several N or dt): each series' mean and error, from one tau of
+// their averaged autocorrelation. A series of 30 correlation times estimates its own tau to
+// about 80% (Sokal's sqrt(2 (2M + 1) / n), M = 5 tau); k of them pooled, to 80% / sqrt(k). The
+// pooled errors are then steadier but 0.85 of the truth at 30 correlation times (the
+// mean-subtracted autocovariances run low by about 2 tau / n per lag), 0.98 at 120.
+std::vector<CorrelatedMean> correlated_means(const std::vector<std::vector<double>>& series);
 
 }  // namespace granular::kinetic

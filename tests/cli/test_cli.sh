@@ -51,6 +51,9 @@ mkdir foreign && echo keep > foreign/notes.txt
 expect_exit 4 "a foreign output directory is refused" -- "$granular" run scene.toml -o foreign
 check "the foreign directory is untouched" test "$(ls foreign)" = notes.txt
 expect_exit 2 "an unknown option is rejected" -- "$granular" run scene.toml --thread 2
+expect_exit 2 "a benchmark's particle number is checked" -- "$granular" bench md --sizes 4000,0 -o bad_bench
+check "the message names option, value and range" grep -q -- "--sizes = '4000,0': 0 is not a particle number (whole numbers from 100 to 1e8)" err.txt
+check "nothing is created for a rejected benchmark" test ! -e bad_bench
 # An output path that cannot be created (as root, permissions do not stop us: a path through a
 # regular file does): exit 4, a message naming the path, nothing else written.
 echo data > plain_file

@@ -99,3 +99,32 @@ TEST(CorrelatedMean, FlagsASeriesTooShortForItsCorrelationTime) {
   EXPECT_EQ(constant.error, 0.0);
   EXPECT_THROW(correlated_mean(std::vector<double>(7, 1.0)), std::invalid_argument);
 }
+
+// Five series of 30 correlation times share one tau: the pooled estimate scatters about
+// 1/sqrt(5) = 0.45 as much as one series' own (0.6 bounds that with room for the scatter of
+// 200 repetitions' standard deviations, 5% each). Its errors are 0.85 of the spread of the
+// means: pooling takes away the upward scatter of single estimates that offsets part of the
+// mean-subtracted autocovariances' bias in a single series' rms error (about -2 tau / n per lag,
+// -27% on tau over a window of 5 tau at 30 tau; 0.852 over these 1000 series).
+TEST(CorrelatedMean, PoolingSeriesOfOneCorrelationTimeSteadiesItsEstimate) {
+  std::mt19937_64 rng(5);
+  constexpr int kPools = 200, kSeries = 5;
+  std::vector<double> single_tau, pooled_tau, means;
+  double rms_error = 0;
+  for (int r = 0; r < kPools; ++r) {
+    std::vector<std::vector<double>> pool;
+    for (int k = 0; k < kSeries; ++k) pool.push_back(ar1(20.0, 600, rng));
+    const auto pooled = correlated_means(pool);
+    single_tau.push_back(correlated_mean(pool.front()).tau);
+    pooled_tau.push_back(pooled.front().tau);
+    for (const auto& m : pooled) means.push_back(m.value), rms_error += m.error * m.error;
+  }
+  rms_error = std::sqrt(rms_error / static_cast<double>(means.size()));
+  auto sd = [](const std::vector<double>& v) {
+    return mean_and_error(v).error * std::sqrt(static_cast<double>(v.size()));
+  };
+  EXPECT_LT(sd(pooled_tau) / sd(single_tau), 0.6);
+  // 1000 means: the spread's relative sd is 1/sqrt(2 * 999) = 2.2%.
+  EXPECT_NEAR(rms_error / sd(means), 0.85, 4 * 0.022);
+  EXPECT_THROW(correlated_means({}), std::invalid_argument);
+}

@@ -1,0 +1,57 @@
+#include "bench_md_runs.hpp"
+
+#include <algorithm>
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include "bench_support.hpp"
+
+namespace granular::app {
+
+const char* model_name(Model m) {
+  switch (m) {
+    case Model::kConservative:
+      return "conservative";
+    case Model::kFull:
+      return "full";
+    case Model::kFullBooked:
+      return "full+books";
+  }
+  return "";
+}
+
+md::Physics model_physics(Model model, double dt, double skin) {
+  md::Physics ph;
+  ph.dt = dt;
+  ph.skin = skin;
+  if (model != Model::kConservative) ph.mu = 0.1, ph.xi = 0.25;
+  ph.book_friction_work = model == Model::kFullBooked;
+  return ph;
+}
+
+std::vector<std::vector<double>> interleaved_rates(const std::vector<TimedRun>& runs, int rounds) {
+  std::vector<std::vector<double>> rates(runs.size());
+  for (int round = 0; round < rounds; ++round) {
+    fmt::print(stderr, "  round {} of {}\n", round + 1, rounds);
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const std::size_t i = round % 2 ? runs.size() - 1 - k : k;
+      const TimedRun& run = runs[i];
+      omp_set_num_threads(run.threads);
+      md::Engine engine(*run.start, *run.box, run.physics);
+      engine.set_swept_steps(run.sweeping);
+      engine.run_steps(10);  // first rebuilds and page faults out of the timing
+      const double s = seconds_of([&] { engine.run_steps(run.steps); });
+      rates[i].push_back(static_cast<double>(run.start->size()) * run.steps / s);
+    }
+  }
+  return rates;
+}
+
+RatioSpread ratio_spread(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> r;
+  for (std::size_t k = 0; k < a.size(); ++k) r.push_back(a[k] / b[k]);
+  return {median(r), *std::min_element(r.begin(), r.end()), *std::max_element(r.begin(), r.end())};
+}
+
+}  // namespace granular::app

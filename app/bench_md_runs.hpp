@@ -1,0 +1,41 @@
+// What the MD benchmarks (bench_md.cpp, bench_accuracy.cpp) share: the three models they time,
+// and interleaved timing of engine runs with the ratios taken within each round.
+#pragma once
+
+#include <vector>
+
+#include "engine.hpp"
+
+namespace granular::app {
+
+// The conservative model (mu = 0, no heating), the full model (friction and heating), and the
+// full model with the friction's work booked, as a scene that names thermo runs it.
+enum class Model { kConservative, kFull, kFullBooked };
+
+const char* model_name(Model m);
+md::Physics model_physics(Model model, double dt = 0.0005, double skin = 0.15);
+
+// One timed configuration: `steps` steps of a fresh engine from `start` on `threads` threads.
+struct TimedRun {
+  const md::Particles* start;
+  const md::Box* box;
+  md::Physics physics;
+  int threads;
+  int steps;
+  md::Engine::SweptSteps sweeping = md::Engine::SweptSteps::kBySize;
+};
+
+// Atom-steps per second of each run in each of `rounds` rounds: rates[run][round]. The runs take
+// turns within a round (forward in even rounds, backward in odd ones), so that the runs a ratio
+// compares were timed seconds apart: this machine has slow phases in which every code slows by a
+// quarter to a half, and runs timed one configuration after another put those phases into the
+// ratios. A ratio is then taken within each round and its median over the rounds reported.
+std::vector<std::vector<double>> interleaved_rates(const std::vector<TimedRun>& runs, int rounds);
+
+// The median over the rounds of rates a[round] / b[round], and its smallest and largest.
+struct RatioSpread {
+  double median, low, high;
+};
+RatioSpread ratio_spread(const std::vector<double>& a, const std::vector<double>& b);
+
+}  // namespace granular::app
