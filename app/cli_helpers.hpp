@@ -21,12 +21,15 @@ std::string scene_stem(const std::string& path);
 // refused otherwise, before anything is written.
 void prepare_output_directory(const std::string& dir, const std::string& marker_file);
 
-// Particles below which `run` (and `bench accuracy`) takes one thread unless told otherwise. A step
-// of a small system is a few tens of microseconds, and a second thread costs more in meeting the
-// first at each of the step's passes than it saves: on a 2-core machine two threads ran 0.66x to
-// 0.84x as fast as one at N = 2000 and 0.84x to 0.90x at N = 4000 (0.10 <= phi <= 0.40, with and
-// without friction and heating; only the dense frictionless gas gained there, 1.21x), and 1.24x
-// to 1.41x at N = 8000 (interleaved runs, medians of 4 to 6). The bits do not depend on the count.
-constexpr std::int64_t kOneThreadBelow = 4000;
+// Particles below which `run` (and `bench accuracy`) takes one thread unless told otherwise. A
+// step of a small system is a few tens of microseconds, and a second thread costs more in
+// meeting the first at each of the step's passes than it saves. Two threads against one on this
+// 2-core machine (interleaved runs, medians of 5; books = friction, heating and the thermo's
+// books, as a scene with thermo runs): with friction and heating 0.76x to 0.79x at N = 4000,
+// phi = 0.10, and 1.01x at phi = 0.40; 0.94x to 1.03x at N = 6000; 1.24x at N = 8000; the dense
+// frictionless gas alone gains below, 1.29x at N = 4000 and 1.49x at 6000 (an earlier round:
+// 0.66x to 0.84x at N = 2000 for every model). The heated frictional gas is the model's main
+// use, so the bound is where it breaks even. The bits do not depend on the count.
+constexpr std::int64_t kOneThreadBelow = 6000;
 
 }  // namespace granular::app
