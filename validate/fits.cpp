@@ -1,5 +1,6 @@
 #include "fits.hpp"
 
+#include "estimate.hpp"
 #include "gsl_handles.hpp"
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include <fmt/format.h>
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_fit.h>
 #include <gsl/gsl_multifit_nlinear.h>
@@ -84,29 +86,25 @@ HaffFit fit_haff(const std::vector<double>& t, const std::vector<double>& T_rati
           std::exp(gsl_vector_get(p, 1))};
 }
 
-WindowMean window_mean(const std::vector<double>& t, const std::vector<double>& y, double from,
-                       double to, int blocks) {
-  std::vector<double> v;
-  for (std::size_t i = 0; i < t.size(); ++i)
-    if (t[i] >= from && t[i] <= to) v.push_back(y[i]);
-  WindowMean out;
-  out.samples = static_cast<int>(v.size());
-  if (v.empty()) return out;
-  double sum = 0;
-  for (double x : v) sum += x;
-  out.mean = sum / v.size();
-  const std::size_t per = v.size() / static_cast<std::size_t>(blocks);
-  if (per < 1) return out;
-  std::vector<double> means;
-  for (int b = 0; b < blocks; ++b) {
-    double s = 0;
-    for (std::size_t i = b * per; i < (b + 1) * per; ++i) s += v[i];
-    means.push_back(s / per);
+std::vector<WindowMean> window_means(const std::vector<TimeSeries>& runs, double from, double to,
+                                     const char* what) {
+  std::vector<std::vector<double>> windows;
+  for (const TimeSeries& r : runs) {
+    std::vector<double> v;
+    for (std::size_t i = 0; i < r.t->size(); ++i)
+      if ((*r.t)[i] >= from && (*r.t)[i] <= to) v.push_back((*r.y)[i]);
+    if (v.size() < 8)
+      throw std::invalid_argument(fmt::format(
+          "validate: {} has {} rows with t in [{:g}, {:g}]; its error needs at least 8: write "
+          "it more often or run longer",
+          what, v.size(), from, to));
+    windows.push_back(std::move(v));
   }
-  double m = 0, var = 0;
-  for (double x : means) m += x / blocks;
-  for (double x : means) var += (x - m) * (x - m);
-  out.error = std::sqrt(var / (blocks - 1) / blocks);
+  const auto means = kinetic::correlated_means(windows);
+  std::vector<WindowMean> out;
+  for (std::size_t k = 0; k < means.size(); ++k)
+    out.push_back({means[k].value, means[k].error, static_cast<int>(windows[k].size()),
+                   means[k].window_found});
   return out;
 }
 

@@ -25,13 +25,23 @@ struct HaffFit {
 };
 HaffFit fit_haff(const std::vector<double>& t, const std::vector<double>& T_ratio);
 
-// Mean over the rows with t in [from, to] and the standard error from `blocks` block averages.
+// Mean over the rows with t in [from, to] of each of several runs, with the standard error
+// from one integrated autocorrelation time of them all (kinetic::correlated_means): the runs of
+// an ensemble differ only in their seeds, so they share it, and a run of a few correlation
+// times (the quick campaign's T: 30 time units against about 4) cannot estimate its own. Block
+// averages of such a window understated T's error by about half (README, validation). Throws
+// std::invalid_argument, naming `what` and the window, where a run has fewer than 8 rows in it.
 struct WindowMean {
   double mean = 0, error = 0;
   int samples = 0;
+  bool window_found = true;  // false: the runs are short against the correlation time
 };
-WindowMean window_mean(const std::vector<double>& t, const std::vector<double>& y, double from,
-                       double to, int blocks = 10);
+struct TimeSeries {
+  const std::vector<double>* t;
+  const std::vector<double>* y;
+};
+std::vector<WindowMean> window_means(const std::vector<TimeSeries>& runs, double from, double to,
+                                     const char* what);
 
 // t_s: the time at which beta = -d ln T / d ln t, taken after its peak, falls to `level`.
 // Smoothing (documented in the README): T(t) is resampled on 60 log-spaced times per decade by

@@ -98,9 +98,15 @@ SteadyState steady_state(const Ensemble& e) {
   std::vector<double> T, D, a2, a3, a4, ts;
   std::vector<LogSlopeCurve> slopes;  // per run: its t_s, and the noise of the mean's beta
   std::vector<double> T_errors, D_errors, a2_errors, a3_errors, a4_errors;  // each run's own
-  for (const RunData* r : e.runs) {
-    const WindowMean m = window_mean(col(r->thermo, "t"), col(r->thermo, "T"), from, to);
+  auto of_runs = [&](auto table, const char* column) {
+    std::vector<TimeSeries> series;
+    for (const RunData* r : e.runs)
+      series.push_back({&col(r->*table, "t"), &col(r->*table, column)});
+    return series;
+  };
+  for (const WindowMean& m : window_means(of_runs(&RunData::thermo, "T"), from, to, "T"))
     T.push_back(m.mean), T_errors.push_back(m.error);
+  for (const RunData* r : e.runs) {
     slopes.push_back(log_slope_curve(col(r->thermo, "t"), col(r->thermo, "T")));
     ts.push_back(crossover_time(slopes.back()));
     if (!r->msd.empty()) {
@@ -113,14 +119,15 @@ SteadyState steady_state(const Ensemble& e) {
         D.push_back(f.slope / 6.0), D_errors.push_back(f.slope_error / 6.0);
       }
     }
-    if (!r->sonine.empty()) {
-      const auto& t = col(r->sonine, "t");
-      const WindowMean w2 = window_mean(t, col(r->sonine, "a2"), from, to, 5);
-      const WindowMean w3 = window_mean(t, col(r->sonine, "a3"), from, to, 5);
-      const WindowMean w4 = window_mean(t, col(r->sonine, "a4"), from, to, 5);
-      a2.push_back(w2.mean), a3.push_back(w3.mean), a4.push_back(w4.mean);
-      a2_errors.push_back(w2.error), a3_errors.push_back(w3.error), a4_errors.push_back(w4.error);
-    }
+  }
+  if (std::all_of(e.runs.begin(), e.runs.end(),
+                  [](const RunData* r) { return !r->sonine.empty(); })) {
+    for (const WindowMean& m : window_means(of_runs(&RunData::sonine, "a2"), from, to, "a2"))
+      a2.push_back(m.mean), a2_errors.push_back(m.error);
+    for (const WindowMean& m : window_means(of_runs(&RunData::sonine, "a3"), from, to, "a3"))
+      a3.push_back(m.mean), a3_errors.push_back(m.error);
+    for (const WindowMean& m : window_means(of_runs(&RunData::sonine, "a4"), from, to, "a4"))
+      a4.push_back(m.mean), a4_errors.push_back(m.error);
   }
   const auto eT = kinetic::mean_over_runs(T, T_errors);
   s.T = eT.value, s.T_error = eT.error;
@@ -230,14 +237,12 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
     const Ensemble& e = *h.e;
     // Stationarity: third against fourth quarter of the run.
     std::vector<double> q3, q4, q3_errors, q4_errors;
-    for (const RunData* r : e.runs) {
-      const auto& t = col(r->thermo, "t");
-      const auto& T = col(r->thermo, "T");
-      const WindowMean third = window_mean(t, T, 0.5 * end_time(e), 0.75 * end_time(e));
-      const WindowMean fourth = window_mean(t, T, 0.75 * end_time(e), end_time(e));
-      q3.push_back(third.mean), q3_errors.push_back(third.error);
-      q4.push_back(fourth.mean), q4_errors.push_back(fourth.error);
-    }
+    std::vector<TimeSeries> thermo;
+    for (const RunData* r : e.runs) thermo.push_back({&col(r->thermo, "t"), &col(r->thermo, "T")});
+    for (const WindowMean& m : window_means(thermo, 0.5 * end_time(e), 0.75 * end_time(e), "T"))
+      q3.push_back(m.mean), q3_errors.push_back(m.error);
+    for (const WindowMean& m : window_means(thermo, 0.75 * end_time(e), end_time(e), "T"))
+      q4.push_back(m.mean), q4_errors.push_back(m.error);
     const auto a = kinetic::mean_over_runs(q3, q3_errors),
                b = kinetic::mean_over_runs(q4, q4_errors);
     out.push_back(judge("stationarity", e.label, b.value / a.value - 1,
