@@ -23,6 +23,8 @@ granular_test(test_correlated_mean unit unit/test_correlated_mean.cpp)
 granular_test(test_batched_rng unit unit/test_batched_rng.cpp)
 granular_test(test_dsmc_candidates unit unit/test_dsmc_candidates.cpp)
 granular_test(test_crossover unit unit/test_crossover.cpp)
+granular_test(test_window_means unit unit/test_window_means.cpp)
+target_link_libraries(test_window_means PRIVATE granular_validate)
 target_link_libraries(test_crossover PRIVATE granular_validate)
 
 # The sanitizer preset builds the unit tier only (GRANULAR_UNIT_TESTS_ONLY), to keep CI short.
