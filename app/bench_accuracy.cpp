@@ -171,8 +171,9 @@ void skin_against_speed(const md::Particles& dense, const md::Box& box, const st
 // and a small system runs each atom-step dearer (fewer particles to share a step's fixed costs,
 // one thread below kOneThreadBelow as `granular run` chooses). The table shows which N reaches
 // a given error soonest, and T_s against the largest N's shows any finite-size bias.
-void error_against_particle_count(const std::vector<double>& sizes, const std::string& dir) {
+void error_against_particle_count(std::vector<double> sizes, const std::string& dir) {
   constexpr double kA2Target = 1e-3;
+  std::sort(sizes.begin(), sizes.end());  // T_s is compared with the largest N's
   BenchTable table({"particles", "threads", "wall_s", "atom_steps_per_s", "T_s", "T_s_err",
                     "T_s_rel_vs_largest_N", "its_1_sigma", "a2", "a2_err",
                     "wall_s_for_a2_err_1e-3"});

@@ -5,7 +5,6 @@
 #include <cstdio>
 
 #include <fmt/format.h>
-#include <omp.h>
 
 #include <unistd.h>
 

@@ -11,10 +11,23 @@
 
 namespace granular::md {
 
+FccCells fcc_cells(std::size_t n) {
+  std::size_t c = 1;
+  while (4 * c * c * c < n) ++c;
+  // The fewest sites 4 nx ny nz >= n with each count c - 1 or c. A cubic c^3 alone, for n just
+  // above 4 (c - 1)^3, held up to (c / (c - 1))^3 sites a particle, and the occupied sites sat
+  // as close as a full lattice at that much higher a phi: at N = 300, phi = 0.40 (500 sites),
+  // 1.035 apart, inside the shell, whose energy heated the relaxation to T ~ 2000 and into the
+  // core. Fewer cells along z, then y, keep the nearest sites at least as far apart as in the
+  // cubic c^3 (there 4 x 4 x 5 cells, 320 sites, 1.17 apart).
+  if (c > 1 && 4 * (c - 1) * (c - 1) * c >= n) return {c - 1, c - 1, c};
+  if (c > 1 && 4 * (c - 1) * c * c >= n) return {c - 1, c, c};
+  return {c, c, c};
+}
+
 Particles fcc_lattice(std::size_t n, const Box& box, std::uint64_t seed) {
-  std::size_t cells = 1;
-  while (4 * cells * cells * cells < n) ++cells;
-  const std::size_t sites = 4 * cells * cells * cells;
+  const FccCells cells = fcc_cells(n);
+  const std::size_t sites = 4 * cells.nx * cells.ny * cells.nz;
   // Choose which n of the sites are occupied: a seeded partial Fisher-Yates shuffle.
   std::vector<std::uint32_t> site(sites);
   std::iota(site.begin(), site.end(), 0u);
@@ -23,15 +36,18 @@ Particles fcc_lattice(std::size_t n, const Box& box, std::uint64_t seed) {
     for (std::size_t k = 0; k < n; ++k) std::swap(site[k], site[k + rng.below(sites - k)]);
   std::sort(site.begin(), site.begin() + static_cast<std::ptrdiff_t>(n));
   static constexpr double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  const double a = box.L / static_cast<double>(cells);
+  const double ax = box.L / static_cast<double>(cells.nx);
+  const double ay = box.L / static_cast<double>(cells.ny);
+  const double az = box.L / static_cast<double>(cells.nz);
   Particles p(n);
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t s = site[k], b = s % 4, c = s / 4;
-    const std::size_t cx = c % cells, cy = (c / cells) % cells, cz = c / (cells * cells);
+    const std::size_t cx = c % cells.nx, cy = (c / cells.nx) % cells.ny,
+                      cz = c / (cells.nx * cells.ny);
     // A quarter-spacing offset keeps sites off the box faces.
-    p.x[k] = (static_cast<double>(cx) + basis[b][0] + 0.25) * a;
-    p.y[k] = (static_cast<double>(cy) + basis[b][1] + 0.25) * a;
-    p.z[k] = (static_cast<double>(cz) + basis[b][2] + 0.25) * a;
+    p.x[k] = (static_cast<double>(cx) + basis[b][0] + 0.25) * ax;
+    p.y[k] = (static_cast<double>(cy) + basis[b][1] + 0.25) * ay;
+    p.z[k] = (static_cast<double>(cz) + basis[b][2] + 0.25) * az;
     box.wrap(p.x[k]);  // the offset can push the last layer past L: fold it back
     box.wrap(p.y[k]);
     box.wrap(p.z[k]);

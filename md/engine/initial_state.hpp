@@ -3,7 +3,9 @@
 //
 // Random sequential insertion jams near phi = 0.38 in 3D, so positions come from an fcc lattice
 // at the scene's phi (nearest-neighbour distance (sqrt(2)/2) (4 pi / (6 phi))^{1/3} R1, which is
-// > R2 up to phi ~ 0.55 and > R1 up to close packing), with random vacancies when N is not 4 n^3.
+// > R2 up to phi ~ 0.55 and > R1 up to close packing), with random vacancies when N is not 4 n^3
+// (fcc_cells: a box of c - 1 or c cells per axis, so that the sites outnumber the particles by
+// less than c / (c - 1), and the sites lie as at a phi that much higher).
 // The relaxation then melts it; at high phi the structure should be checked before a state is
 // called a fluid (THEORY.md, section 6).
 #pragma once
@@ -14,6 +16,13 @@
 #include "particles.hpp"
 
 namespace granular::md {
+
+// Unit cells per axis of the lattice that holds n particles: the fewest sites 4 nx ny nz >= n,
+// each count c - 1 or c for the smallest c with 4 c^3 >= n (a cubic lattice where n = 4 c^3).
+struct FccCells {
+  std::size_t nx, ny, nz;
+};
+FccCells fcc_cells(std::size_t n);
 
 Particles fcc_lattice(std::size_t n, const Box& box, std::uint64_t seed);
 

@@ -1,6 +1,8 @@
 // The paper's initial state: no overlaps up to phi = 0.45, and relaxation to Maxwell-Boltzmann.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "md_fixtures.hpp"
@@ -33,6 +35,47 @@ TEST(InitialState, LatticeHasNoCoreOverlapUpToPhi045) {
     EXPECT_NEAR(closest_pair(p, box), spacing, 1e-9) << "phi = " << phi;
     EXPECT_GT(closest_pair(p, box), 1.0);
   }
+}
+
+// The lattice takes the fewest sites with c - 1 or c cells per axis: N = 2000 keeps the cubic
+// 8^3 (the quick campaign's start is as it was), N = 4 c^3 fills one exactly.
+TEST(InitialState, LatticeTakesTheFewestSites) {
+  auto cells = [](std::size_t n) {
+    const md::FccCells c = md::fcc_cells(n);
+    return std::array<std::size_t, 3>{c.nx, c.ny, c.nz};
+  };
+  EXPECT_EQ(cells(2000), (std::array<std::size_t, 3>{8, 8, 8}));
+  EXPECT_EQ(cells(500), (std::array<std::size_t, 3>{5, 5, 5}));
+  EXPECT_EQ(cells(300), (std::array<std::size_t, 3>{4, 4, 5}));   // 320 sites, not 500
+  EXPECT_EQ(cells(2049), (std::array<std::size_t, 3>{8, 8, 9}));  // 2304, not 2916
+  EXPECT_EQ(cells(1), (std::array<std::size_t, 3>{1, 1, 1}));
+  for (std::size_t n : {2u, 33u, 257u, 1000u, 4001u, 32000u}) {
+    const auto c = cells(n);
+    const std::size_t sites = 4 * c[0] * c[1] * c[2];
+    EXPECT_GE(sites, n);
+    const std::size_t big = *std::max_element(c.begin(), c.end());
+    EXPECT_LT(static_cast<double>(sites) / n, static_cast<double>(big) / (big - 1)) << n;
+  }
+}
+
+// N = 300 at phi = 0.40 had started on 500 sites whose nearest pairs sat at 1.035, inside the
+// shell, and the relaxation ran into the core at T ~ 2000. On 4 x 4 x 5 cells the nearest sites
+// are half the diagonal of the 4 x 5 face apart, outside the shell, and the melt stays near
+// T0 = 1: below it by the share of the energy that the fluid's shells then hold (0.87 here;
+// the kinetic temperature's fluctuation is sqrt(2/(3N)) = 4.7%), far from the old start's
+// thousands.
+TEST(InitialState, FewParticlesAtPhi040StartOutsideTheShell) {
+  const std::size_t n = 300;
+  const md::Box box(std::cbrt(n * M_PI / 6.0 / 0.40));
+  const md::Particles p = md::fcc_lattice(n, box, 1);
+  EXPECT_NEAR(closest_pair(p, box), 0.5 * std::hypot(box.L / 4, box.L / 5), 1e-9);
+  EXPECT_GT(closest_pair(p, box), 1.1);
+  md::Box relaxed_box;
+  const md::Particles q = fixtures::relaxed_fluid(n, 0.40, 1.0, 2.0, 1, relaxed_box);
+  double sum2 = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    sum2 += q.vx[i] * q.vx[i] + q.vy[i] * q.vy[i] + q.vz[i] * q.vz[i];
+  EXPECT_NEAR(sum2 / (3.0 * n), 1.0, 0.25);
 }
 
 TEST(InitialState, EqualSpeedsAndZeroMomentum) {
