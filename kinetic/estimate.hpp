@@ -31,7 +31,7 @@ Estimate block_average(const std::vector<double>& series, int blocks = 20);
 // statistical mechanics: foundations and new algorithms", 1997; each lag's autocovariance
 // normalised by its n - t pairs). Blocks not much longer than tau understate the error: 20
 // blocks of a series 30 tau long (the heated MD temperature's 120 time units against its
-// correlation time of about 4) gave 0.69 of the true standard error on AR(1) series and 0.58 on
+// correlation time of about 4) gave 0.70 of the true standard error on AR(1) series and 0.58 on
 // 16 MD seeds; this estimate 0.93 there, and 0.98 at 120 tau (tests/unit/
 // test_correlated_mean.cpp).
 struct CorrelatedMean {

@@ -103,8 +103,7 @@ std::vector<WindowMean> window_means(const std::vector<TimeSeries>& runs, double
   const auto means = kinetic::correlated_means(windows);
   std::vector<WindowMean> out;
   for (std::size_t k = 0; k < means.size(); ++k)
-    out.push_back({means[k].value, means[k].error, static_cast<int>(windows[k].size()),
-                   means[k].window_found});
+    out.push_back({means[k].value, means[k].error, static_cast<int>(windows[k].size())});
   return out;
 }
 

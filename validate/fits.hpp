@@ -33,8 +33,7 @@ HaffFit fit_haff(const std::vector<double>& t, const std::vector<double>& T_rati
 // std::invalid_argument, naming `what` and the window, where a run has fewer than 8 rows in it.
 struct WindowMean {
   double mean = 0, error = 0;
-  int samples = 0;
-  bool window_found = true;  // false: the runs are short against the correlation time
+  int samples = 0;  // rows in the window
 };
 struct TimeSeries {
   const std::vector<double>* t;

@@ -58,6 +58,14 @@ const std::vector<double>& col(const io::Columns& c, const char* name) {
   return c.at(name);
 }
 
+// Each run's `column` of one of its tables against that table's t.
+std::vector<TimeSeries> series_of(const Ensemble& e, io::Columns RunData::*table,
+                                  const char* column) {
+  std::vector<TimeSeries> series;
+  for (const RunData* r : e.runs) series.push_back({&col(r->*table, "t"), &col(r->*table, column)});
+  return series;
+}
+
 double end_time(const Ensemble& e) {
   return e.runs.front()->scene.run.time;
 }
@@ -98,13 +106,7 @@ SteadyState steady_state(const Ensemble& e) {
   std::vector<double> T, D, a2, a3, a4, ts;
   std::vector<LogSlopeCurve> slopes;  // per run: its t_s, and the noise of the mean's beta
   std::vector<double> T_errors, D_errors, a2_errors, a3_errors, a4_errors;  // each run's own
-  auto of_runs = [&](auto table, const char* column) {
-    std::vector<TimeSeries> series;
-    for (const RunData* r : e.runs)
-      series.push_back({&col(r->*table, "t"), &col(r->*table, column)});
-    return series;
-  };
-  for (const WindowMean& m : window_means(of_runs(&RunData::thermo, "T"), from, to, "T"))
+  for (const WindowMean& m : window_means(series_of(e, &RunData::thermo, "T"), from, to, "T"))
     T.push_back(m.mean), T_errors.push_back(m.error);
   for (const RunData* r : e.runs) {
     slopes.push_back(log_slope_curve(col(r->thermo, "t"), col(r->thermo, "T")));
@@ -122,11 +124,11 @@ SteadyState steady_state(const Ensemble& e) {
   }
   if (std::all_of(e.runs.begin(), e.runs.end(),
                   [](const RunData* r) { return !r->sonine.empty(); })) {
-    for (const WindowMean& m : window_means(of_runs(&RunData::sonine, "a2"), from, to, "a2"))
+    for (const WindowMean& m : window_means(series_of(e, &RunData::sonine, "a2"), from, to, "a2"))
       a2.push_back(m.mean), a2_errors.push_back(m.error);
-    for (const WindowMean& m : window_means(of_runs(&RunData::sonine, "a3"), from, to, "a3"))
+    for (const WindowMean& m : window_means(series_of(e, &RunData::sonine, "a3"), from, to, "a3"))
       a3.push_back(m.mean), a3_errors.push_back(m.error);
-    for (const WindowMean& m : window_means(of_runs(&RunData::sonine, "a4"), from, to, "a4"))
+    for (const WindowMean& m : window_means(series_of(e, &RunData::sonine, "a4"), from, to, "a4"))
       a4.push_back(m.mean), a4_errors.push_back(m.error);
   }
   const auto eT = kinetic::mean_over_runs(T, T_errors);
@@ -237,8 +239,7 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
     const Ensemble& e = *h.e;
     // Stationarity: third against fourth quarter of the run.
     std::vector<double> q3, q4, q3_errors, q4_errors;
-    std::vector<TimeSeries> thermo;
-    for (const RunData* r : e.runs) thermo.push_back({&col(r->thermo, "t"), &col(r->thermo, "T")});
+    const std::vector<TimeSeries> thermo = series_of(e, &RunData::thermo, "T");
     for (const WindowMean& m : window_means(thermo, 0.5 * end_time(e), 0.75 * end_time(e), "T"))
       q3.push_back(m.mean), q3_errors.push_back(m.error);
     for (const WindowMean& m : window_means(thermo, 0.75 * end_time(e), end_time(e), "T"))

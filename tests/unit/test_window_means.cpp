@@ -39,7 +39,6 @@ TEST(WindowMeans, SeedsShareOneCorrelationTime) {
   }
   const auto m = window_means({{&t, &a}, {&t, &b}}, 0, 4000, "a2");
   ASSERT_EQ(m.size(), 2u);
-  EXPECT_TRUE(m[0].window_found);
   // One tau: the errors' ratio is the amplitudes', up to their sample variances' scatter
   // (relative sd sqrt(2 tau / n) = 5% each at n = 4000, tau = 5; 4 sigma of the ratio, 28%).
   EXPECT_NEAR(m[1].error / m[0].error, 3.0, 3.0 * 0.28);
