@@ -12,6 +12,7 @@ function(granular_test name label source)
 endfunction()
 
 granular_test(test_scene unit unit/test_scene.cpp)
+target_compile_definitions(test_scene PRIVATE GRANULAR_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 granular_test(test_shell_force unit unit/test_shell_force.cpp)
 granular_test(test_neighbor_list unit unit/test_neighbor_list.cpp)
 granular_test(test_slab_sweep unit unit/test_slab_sweep.cpp)

@@ -2,6 +2,8 @@
 // rejected with a message that names the field, the value and what is allowed.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "scene.hpp"
 #include "toml_reader.hpp"
 
@@ -225,4 +227,16 @@ TEST(EditDistance, SuggestsOnlyNearNames) {
   EXPECT_EQ(nearest("volume_fractoin", {"particles", "volume_fraction", "seed"}),
             "volume_fraction");
   EXPECT_EQ(nearest("zzz", {"particles", "volume_fraction", "seed"}), "");
+}
+
+// Every scene the project ships parses: a campaign or a README command that names one must not
+// meet a malformed file.
+TEST(ShippedScenes, AllParse) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(GRANULAR_DATA_DIR "/scenes")) {
+    if (entry.path().extension() != ".toml") continue;
+    EXPECT_NO_THROW(load_scene(entry.path().string())) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 8);
 }
