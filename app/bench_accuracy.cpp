@@ -175,7 +175,7 @@ void skin_against_speed(const md::Particles& dense, const md::Box& box, const st
 // one thread below kOneThreadBelow as `granular run` chooses). The table shows which N reaches
 // a given error soonest, and T_s against the largest N's shows any finite-size bias.
 void error_against_particle_count(std::vector<double> sizes, const std::string& dir) {
-  constexpr double kA2Target = 1e-3;
+  constexpr double kA2Target = 1e-3, kDt = 0.0005;
   std::sort(sizes.begin(), sizes.end());  // T_s is compared with the largest N's
   BenchTable table({"particles", "threads", "wall_s", "atom_steps_per_s", "T_s", "T_s_err",
                     "T_s_rel_vs_largest_N", "its_1_sigma", "a2", "a2_err",
@@ -188,7 +188,7 @@ void error_against_particle_count(std::vector<double> sizes, const std::string& 
     omp_set_num_threads(threads.back());
     md::Box box;
     const md::Particles start = melted_fluid(n, 0.10, 3, 2000, box);
-    runs.push_back(steady_run(start, box, 0.0005));
+    runs.push_back(steady_run(start, box, kDt));
     fmt::print(stderr, "bench accuracy: N {} done\n", n);
   }
   const auto Ts = pooled_means(runs, &SteadyRun::T), a2s = pooled_means(runs, &SteadyRun::a2);
@@ -204,7 +204,7 @@ void error_against_particle_count(std::vector<double> sizes, const std::string& 
     const RelativeDifference d = relative_difference(Ts[k], Ts.back());
     table.add({fmt::format("{:.0f}", sizes[k]), std::to_string(threads[k]),
                fmt::format("{:.2f}", wall),
-               fmt::format("{:.3g}", sizes[k] * kAverageTo / 0.0005 / wall),
+               fmt::format("{:.3g}", sizes[k] * kAverageTo / kDt / wall),
                fmt::format("{:.5f}", Ts[k].value), fmt::format("{:.5f}", Ts[k].error),
                fmt::format("{:+.4f}", d.value), fmt::format("{:.4f}", d.sigma),
                fmt::format("{:+.5f}", a2s[k].value), fmt::format("{:.5f}", a2s[k].error),
@@ -213,11 +213,11 @@ void error_against_particle_count(std::vector<double> sizes, const std::string& 
   table.print();
   table.write_csv(dir + "/accuracy_particles.csv");
   fmt::print(
-      "(phi = 0.10, full model, dt = 0.0005; averages over t in [{}, {}] after a burn-in from T0 = "
+      "(phi = 0.10, full model, dt = {}; averages over t in [{}, {}] after a burn-in from T0 = "
       "1; errors from the integrated autocorrelation times pooled over the N: {}; "
       "wall_s_for_a2_err_1e-3: the burn-in and the averaging lengthened by (a2_err / "
       "1e-3)^2)\ncheapest N to resolve a2 to +-1e-3: {:.0f} ({:.1f} s)\n",
-      kAverageFrom, kAverageTo, correlation_times({{"T", Ts.front()}, {"a2", a2s.front()}}),
+      kDt, kAverageFrom, kAverageTo, correlation_times({{"T", Ts.front()}, {"a2", a2s.front()}}),
       sizes[cheapest], needed[cheapest]);
   validate::make_figure(
       dir, "accuracy_particles",
