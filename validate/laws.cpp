@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <gsl/gsl_cdf.h>
@@ -10,6 +11,7 @@
 #include "binary_collision.hpp"
 #include "cooling_fit.hpp"
 #include "cooling_model.hpp"
+#include "diffusion_fit.hpp"
 #include "dsmc.hpp"
 #include "enskog.hpp"
 #include "estimate.hpp"
@@ -112,13 +114,12 @@ SteadyState steady_state(const Ensemble& e) {
     slopes.push_back(log_slope_curve(col(r->thermo, "t"), col(r->thermo, "T")));
     ts.push_back(crossover_time(slopes.back()));
     if (!r->msd.empty()) {
-      std::vector<double> x, y;
-      for (std::size_t i = 0; i < col(r->msd, "t").size(); ++i)
-        if (col(r->msd, "t")[i] >= from)
-          x.push_back(col(r->msd, "t")[i]), y.push_back(col(r->msd, "msd")[i]);
-      if (x.size() >= 3) {
-        const LineFit f = fit_line(x, y);
-        D.push_back(f.slope / 6.0), D_errors.push_back(f.slope_error / 6.0);
+      try {
+        const DiffusionFit f = diffusion_from_msd(col(r->msd, "t"), col(r->msd, "msd"), from,
+                                                  r->scene.system.particles);
+        D.push_back(f.D), D_errors.push_back(f.error);
+      } catch (const std::invalid_argument& error) {
+        throw std::invalid_argument(fmt::format("{}/msd.csv: {}", r->path, error.what()));
       }
     }
   }
