@@ -5,6 +5,8 @@
 
 #include <gsl/gsl_fit.h>
 
+#include "estimate.hpp"
+
 namespace granular::kinetic {
 
 CoolingFit fit_cooling_constant(const std::vector<double>& t, const std::vector<double>& T,
@@ -20,7 +22,13 @@ CoolingFit fit_cooling_constant(const std::vector<double>& t, const std::vector<
                                 std::to_string(min_ratio) + ", 1]; is this a free-cooling run?");
   double c0, c1, cov00, cov01, cov11, sumsq;
   gsl_fit_linear(x.data(), 1, y.data(), 1, x.size(), &c0, &c1, &cov00, &cov01, &cov11, &sumsq);
-  return {2.0 * c1, 2.0 * std::sqrt(cov11), c0, static_cast<int>(x.size())};
+  // GSL's covariance takes the rows for independent; a run's are correlated over T's relaxation
+  // time, and the error is widened by the residuals' correlation (estimate.hpp;
+  // tests/unit/test_correlated_fits.cpp).
+  std::vector<double> residuals(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) residuals[i] = y[i] - (c0 + c1 * x[i]);
+  const double widen = x.size() >= 8 ? correlated_residuals_factor(residuals) : 1.0;
+  return {2.0 * c1, 2.0 * widen * std::sqrt(cov11), c0, static_cast<int>(x.size())};
 }
 
 }  // namespace granular::kinetic

@@ -9,8 +9,8 @@ namespace granular::kinetic {
 
 struct CoolingFit {
   double k = 0;
-  double k_error = 0;  // from the fit's residual scatter; successive rows of one run are
-                       // correlated, so an ensemble of seeds gives the honest interval
+  double k_error = 0;  // from the fit's residual scatter, widened by the residuals'
+                       // correlation (successive rows of one run are correlated)
   double intercept = 0;
   int points = 0;
 };

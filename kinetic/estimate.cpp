@@ -99,4 +99,8 @@ CorrelatedMean correlated_mean(const std::vector<double>& series) {
   return correlated_means({series}).front();
 }
 
+double correlated_residuals_factor(const std::vector<double>& residuals) {
+  return std::sqrt(2.0 * correlated_mean(residuals).tau);
+}
+
 }  // namespace granular::kinetic

@@ -51,4 +51,11 @@ CorrelatedMean correlated_mean(const std::vector<double>& series);
 // mean-subtracted autocovariances run low by about 2 tau / n per lag), 0.98 at 120.
 std::vector<CorrelatedMean> correlated_means(const std::vector<std::vector<double>>& series);
 
+// How many times a least-squares fit's error understates itself when its residuals, which it
+// takes for independent, are correlated: sqrt(2 tau), with tau the residuals' integrated
+// autocorrelation time in rows (correlated_mean), at least 1. A fit through n rows of noise of
+// correlation time tau has about n / (2 tau) independent rows; exact where the fitted curve's
+// slope varies little over tau. Needs at least 8 residuals.
+double correlated_residuals_factor(const std::vector<double>& residuals);
+
 }  // namespace granular::kinetic

@@ -82,7 +82,14 @@ HaffFit fit_haff(const std::vector<double>& t, const std::vector<double>& T_rati
                 &chi);
   const double s2 = chi / static_cast<double>(n - 2);
   const gsl_vector* p = gsl_multifit_nlinear_position(w.get());
-  return {gsl_vector_get(p, 0), std::sqrt(gsl_matrix_get(covar.get(), 0, 0) * s2),
+  // The rows of one run are correlated (T relaxes over a collision time, tens of rows): the
+  // covariance above, which takes them for independent, is widened by the residuals' own
+  // correlation (tests/unit/test_correlated_fits.cpp).
+  const gsl_vector* r = gsl_multifit_nlinear_residual(w.get());
+  std::vector<double> residuals(n);
+  for (std::size_t i = 0; i < n; ++i) residuals[i] = gsl_vector_get(r, i);
+  const double widen = n >= 8 ? kinetic::correlated_residuals_factor(residuals) : 1.0;
+  return {gsl_vector_get(p, 0), widen * std::sqrt(gsl_matrix_get(covar.get(), 0, 0) * s2),
           std::exp(gsl_vector_get(p, 1))};
 }
 
