@@ -124,7 +124,7 @@ LogSlopeCurve log_slope_curve(const std::vector<double>& t, const std::vector<do
       break;
     }
   if (t_min <= 0) return out;
-  const double per_decade = 60;
+  const double per_decade = kLogBinsPerDecade;
   // Log-spaced bins; average the rows in each.
   for (double lo = std::log10(t_min); lo < std::log10(t.back()); lo += 1.0 / per_decade) {
     const double a = std::pow(10.0, lo), b = std::pow(10.0, lo + 1.0 / per_decade);
@@ -152,6 +152,10 @@ LogSlopeCurve log_slope_curve(const std::vector<double>& t, const std::vector<do
     out.beta.push_back(-(smooth[i + 1] - smooth[i - 1]) / (lt[i + 1] - lt[i - 1]));
   }
   return out;
+}
+
+double crossover_resolution(double t_s) {
+  return t_s * (std::pow(10.0, 1.0 / kLogBinsPerDecade) - 1.0) / std::sqrt(12.0);
 }
 
 double crossover_time(const std::vector<double>& t, const std::vector<double>& T, double level) {

@@ -48,6 +48,10 @@ std::vector<WindowMean> window_means(const std::vector<TimeSeries>& runs, double
 // is the centred difference of the smoothed ln T against ln t. Returns a negative value if beta
 // never falls to `level` after exceeding it.
 inline constexpr double kCrossoverLevel = 0.01;
+inline constexpr double kLogBinsPerDecade = 60;
+// The resolution of a crossover time t_s on those bins, as a standard error: the crossing lies
+// anywhere within the bin spacing, t_s (10^(1/60) - 1), so width / sqrt(12).
+double crossover_resolution(double t_s);
 double crossover_time(const std::vector<double>& t, const std::vector<double>& T,
                       double level = kCrossoverLevel);
 

@@ -149,11 +149,14 @@ SteadyState steady_state(const Ensemble& e) {
   for (const RunData* r : e.runs) curves.push_back(&col(r->thermo, "T"));
   s.t_s = crossover_time(col(e.runs.front()->thermo, "t"), average_curves(curves));
   // t_s is a noisy derivative: at N = 2000 the fall of beta to 0.01 is only ~2x the smoothed
-  // noise, so its scatter over seeds is part of the verdict.
+  // noise, so its scatter over seeds is part of the verdict. It is also a bin's time: seeds
+  // crossing in one bin have no scatter (the quick campaign's xi = 0.2 had an interval of zero
+  // width), so the bins' resolution is the least error.
   std::vector<double> valid;
   for (double x : ts)
     if (x > 0) valid.push_back(x);
   if (valid.size() >= 2) s.t_s_error = kinetic::mean_and_error(valid).error;
+  if (s.t_s > 0) s.t_s_error = std::max(s.t_s_error, crossover_resolution(s.t_s));
   if (s.t_s > 0) s.t_s_noise = log_slope_noise(slopes, 0.5 * s.t_s, 2.0 * s.t_s);
   return s;
 }

@@ -88,3 +88,27 @@ TEST(CrossoverNoise, NoiseAboveTheLevelSetsTheCrossing) {
     }
   }
 }
+
+// A crossing time is a bin's time: relaxations slower by up to 20%, in 41 steps, cross at a few
+// distinct times only, neighbours a bin apart (10^(1/60), 3.9%), which is the spacing that
+// crossover_resolution turns into the least error of t_s. Before that floor two seeds crossing
+// in one bin gave t_s an interval of zero width.
+TEST(CrossoverResolution, CrossingsLieOnTheLogBins) {
+  const auto t = rows(0.1, 60.0);
+  std::vector<double> distinct;
+  for (int k = 0; k <= 40; ++k) {
+    const double ts =
+        validate::crossover_time(t, relaxation(t, 1.0, 0.3, 3.0 * (1 + 0.005 * k), 0.0, 1));
+    ASSERT_GT(ts, 0);
+    if (distinct.empty() || ts != distinct.back()) distinct.push_back(ts);
+  }
+  ASSERT_GE(distinct.size(), 3u);
+  ASSERT_LE(distinct.size(), 8u);  // log10(1.2) * 60 = 4.75 bins, plus the ends
+  const double bin = std::pow(10.0, 1.0 / validate::kLogBinsPerDecade);
+  // A bin's time is the mean of ln t over its rows (0.1 apart, about 10 per bin here): within a
+  // few rows' spacing of the bin's centre.
+  for (std::size_t i = 1; i < distinct.size(); ++i)
+    EXPECT_NEAR(distinct[i] / distinct[i - 1], bin, 0.01) << distinct[i - 1] << " " << distinct[i];
+  EXPECT_NEAR(validate::crossover_resolution(distinct[0]),
+              distinct[0] * (bin - 1) / std::sqrt(12.0), 1e-12);
+}
