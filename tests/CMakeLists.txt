@@ -30,6 +30,8 @@ granular_test(test_diffusion_fit unit unit/test_diffusion_fit.cpp)
 target_link_libraries(test_diffusion_fit PRIVATE granular_validate)
 granular_test(test_correlated_fits unit unit/test_correlated_fits.cpp)
 target_link_libraries(test_correlated_fits PRIVATE granular_validate)
+granular_test(test_laws unit unit/test_laws.cpp)
+target_link_libraries(test_laws PRIVATE granular_validate)
 target_link_libraries(test_crossover PRIVATE granular_validate)
 
 # The sanitizer preset builds the unit tier only (GRANULAR_UNIT_TESTS_ONLY), to keep CI short.

@@ -72,6 +72,22 @@ double end_time(const Ensemble& e) {
   return e.runs.front()->scene.run.time;
 }
 
+// A prediction of the reduced model from the fitted k, with the error that k's own error gives
+// it (half the change over k +- k_error): k comes from a few seeds' free cooling, uncertain by
+// about 1%, and moves the ODE's T_s by 2/3 of that, as much as T_s's own error at N = 2000.
+// `predict(k)` is NaN where the model has no value.
+template <class Predict>
+kinetic::Estimate predicted_with_k_error(const CoolingReference& ref, Predict predict) {
+  const double value = predict(ref.k), dk = std::min(ref.k_error, 0.5 * ref.k);
+  const double spread = dk > 0 ? 0.5 * std::abs(predict(ref.k + dk) - predict(ref.k - dk)) : 0.0;
+  return {value, std::isfinite(spread) ? spread : 0.0};
+}
+
+// The error of a / b for independent a and b.
+double ratio_error(const kinetic::Estimate& a, const kinetic::Estimate& b) {
+  return std::abs(a.value / b.value) * std::hypot(a.error / a.value, b.error / b.value);
+}
+
 }  // namespace
 
 std::string state_key(const Ensemble& e) {
@@ -187,8 +203,6 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
 
   // --- free cooling: Haff exponent and the cooling constant
   const auto references = cooling_references(ensembles);
-  std::map<std::string, double> k_by_state;
-  for (const auto& [key, ref] : references) k_by_state[key] = ref.k;
   for (const Ensemble& e : ensembles) {
     if (e.heated() || e.mu() == 0) continue;
     std::vector<double> alphas, alpha_errors;
@@ -254,16 +268,17 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
                         std::hypot(a.error, b.error) / a.value, 0.0, kStationarityAllowance,
                         "T in the last quarter against the third quarter"));
     // The reduced ODE with k from free cooling at the same phi, mu, N.
-    if (auto it = k_by_state.find(state_key(e)); it != k_by_state.end()) {
-      const kinetic::CoolingModel model{e.xi() * e.xi(), it->second};
+    if (auto it = references.find(state_key(e)); it != references.end()) {
       const double T0 = col(e.runs.front()->thermo, "T").front();
-      const double predicted = kinetic::ClosedForm(model, T0).temperature(end_time(e));
-      out.push_back(judge(
-          "steady_temperature_vs_ode", e.label, h.s.T / predicted, h.s.T_error / predicted, 1.0,
-          kOdeAllowance,
-          fmt::format(
-              "T_s(MD) / T(t_end) of dT/dt = xi^2 - k T^1.5 with k = {:.4g} from free cooling",
-              it->second)));
+      const kinetic::Estimate predicted = predicted_with_k_error(it->second, [&](double k) {
+        return kinetic::ClosedForm({e.xi() * e.xi(), k}, T0).temperature(end_time(e));
+      });
+      const kinetic::Estimate measured{h.s.T, h.s.T_error};
+      out.push_back(judge("steady_temperature_vs_ode", e.label, h.s.T / predicted.value,
+                          ratio_error(measured, predicted), 1.0, kOdeAllowance,
+                          fmt::format("T_s(MD) / T(t_end) of dT/dt = xi^2 - k T^1.5 with k = "
+                                      "{:.4g} +- {:.2g} from free cooling",
+                                      it->second.k, it->second.k_error)));
     }
     // Sonine hierarchy.
     if (h.s.has_sonine) {
@@ -314,18 +329,22 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
     // t_s against the reduced model's own t_s at the same xi, T0 and fitted k: the asymptotic
     // slope -2/3 (linear relaxation 1/(1.5 k sqrt(T_s))) only holds for T0 >> T_s, and these runs
     // start at T0 = 1, so the reduced model is the sharp reference.
-    if (auto it = k_by_state.find(key); it != k_by_state.end())
+    if (auto it = references.find(key); it != references.end())
       for (const Heated* h : list) {
         if (h->s.t_s <= 0) continue;
         const double T0 = col(h->e->runs.front()->thermo, "T").front();
-        const auto ode = kinetic::observables({h->e->xi() * h->e->xi(), it->second}, T0);
+        const double xi2 = h->e->xi() * h->e->xi();
+        const auto ode = kinetic::observables({xi2, it->second.k}, T0);
         if (!ode.crossover) continue;
-        LawResult l =
-            judge("crossover_time_vs_ode", h->e->label, h->s.t_s / *ode.crossover,
-                  h->s.t_s_error / *ode.crossover, 1.0, kCrossoverAllowance + 0.15,
-                  fmt::format("t_s(MD) = {:.4g} +- {:.2g} over seeds (smoothed beta = 0.01) / "
-                              "t_s(ODE, k = {:.4g}) = {:.4g}",
-                              h->s.t_s, h->s.t_s_error, it->second, *ode.crossover));
+        const kinetic::Estimate ode_t_s = predicted_with_k_error(it->second, [&](double k) {
+          return kinetic::observables({xi2, k}, T0).crossover.value_or(NAN);
+        });
+        LawResult l = judge(
+            "crossover_time_vs_ode", h->e->label, h->s.t_s / ode_t_s.value,
+            ratio_error({h->s.t_s, h->s.t_s_error}, ode_t_s), 1.0, kCrossoverAllowance + 0.15,
+            fmt::format("t_s(MD) = {:.4g} +- {:.2g} over seeds (smoothed beta = 0.01) / "
+                        "t_s(ODE, k = {:.4g}) = {:.4g} +- {:.2g}",
+                        h->s.t_s, h->s.t_s_error, it->second.k, ode_t_s.value, ode_t_s.error));
         // A relaxation by D = ln(T_s / T0) has a largest log-slope of about |D| / e. Where that
         // is below ten times the crossover level 0.01 (|D| < 0.27), the MD slope hovers near the
         // level and its first dip below it is set by the noise, not by the approach: at
