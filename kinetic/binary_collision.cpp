@@ -119,4 +119,24 @@ double binary_cooling_constant(const FrictionalPair& pair, double n, double chi,
   return n * chi * mean / 3.0 / std::pow(T, 1.5);
 }
 
+double momentum_transfer_cross_section(const FrictionalPair& pair, double w, double rtol) {
+  return integrate(
+      [&](double b) {
+        return 2.0 * std::numbers::pi * b * (1.0 - collide_exactly(pair, w, b, 1e-9).exit_gx / w);
+      },
+      0.0, pair.R2 * (1 - 1e-9), rtol);
+}
+
+double binary_self_diffusion(const FrictionalPair& pair, double n, double chi, double T) {
+  // mu_r = 1/2: Omega = sqrt(T / pi) integral_0^inf y^5 e^{-y^2} Q(2 y sqrt(T)) dy.
+  const double moment = integrate(
+      [&](double y) {
+        return std::pow(y, 5) * std::exp(-y * y) *
+               momentum_transfer_cross_section(pair, 2.0 * std::sqrt(T) * y, 1e-5);
+      },
+      1e-4, 6.0, 1e-4);
+  const double omega = std::sqrt(T / std::numbers::pi) * moment;
+  return 3.0 * T / (8.0 * n * chi * omega);
+}
+
 }  // namespace granular::kinetic

@@ -33,4 +33,19 @@ double energy_loss_cross_section(const FrictionalPair& pair, double w, double rt
 //   -dT/dt = (2/(3n)) (n^2/2) chi < w sigma_E(w) > = k(T) T^{3/2}.
 double binary_cooling_constant(const FrictionalPair& pair, double n, double chi, double T);
 
+// Momentum-transfer cross-section Q(w) = integral_0^R2 2 pi b (1 - g'_par / w) db, g'_par the
+// exit relative velocity along the incoming one: the mean velocity a grain loses to a collision,
+// per unit flux. Elastic, it is the transport cross-section integral (1 - cos chi); for inelastic
+// hard spheres (1 + e)/2 pi sigma^2. Friction slows g as well as turning it, and adds to it.
+double momentum_transfer_cross_section(const FrictionalPair& pair, double w, double rtol = 1e-7);
+
+// The self-diffusion coefficient of a dilute gas from the exact collision, in the first
+// Chapman-Enskog approximation: a grain's velocity relaxes at the collision-averaged rate
+// nu over Maxwellian relative speeds, and
+//   D = 3 T / (16 n chi mu_r Omega),  Omega = sqrt(T / (2 pi mu_r)) integral e^{-y^2} y^5 Q dy,
+// with mu_r = m/2 and w = 2 y sqrt(T) (Chapman and Cowling, ch. 10); for hard spheres of
+// diameter sigma, Enskog's 3 / (8 n chi sigma^2) sqrt(T / pi). White-noise heating adds no
+// drift, so in its steady state D = T / nu as well.
+double binary_self_diffusion(const FrictionalPair& pair, double n, double chi, double T);
+
 }  // namespace granular::kinetic

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_roots.h>
 
@@ -124,4 +125,41 @@ TEST(BinaryCoolingConstant, IsSeveralTimesTheHeuristicAndNearlyIndependentOfT) {
   EXPECT_GT(k1 / heuristic, 3.0);
   EXPECT_LT(k1 / heuristic, 6.0);
   EXPECT_NEAR(k03 / k1, 1.0, 0.05);
+}
+
+// Without friction the momentum-transfer cross-section is the transport cross-section
+// integral 2 pi b (1 - cos chi) db of the classical deflection, by quadrature.
+TEST(MomentumTransfer, FrictionlessIsTheTransportCrossSection) {
+  FrictionalPair p;
+  p.mu = 0;
+  const double w = 2.0;
+  auto integrand = [&](double b) {
+    return 2 * std::numbers::pi * b * (1 - std::cos(deflection_integral(p, w, b)));
+  };
+  const IntegrationWorkspaceHandle ws(gsl_integration_workspace_alloc(1000));
+  gsl_function fn{[](double x, void* q) { return (*static_cast<decltype(integrand)*>(q))(x); },
+                  &integrand};
+  double transport = 0, err = 0;
+  // The nested quadrature's own rounding stops qags's extrapolation short of 1e-8; its estimate
+  // `err` is checked instead of the status.
+  gsl_set_error_handler_off();
+  gsl_integration_qags(&fn, 0.0, p.R2 * (1 - 1e-9), 0, 1e-8, 1000, ws.get(), &transport, &err);
+  ASSERT_LT(err, 1e-6 * transport);
+  EXPECT_NEAR(momentum_transfer_cross_section(p, w) / transport, 1.0, 1e-5);
+}
+
+// A stiff shell (V0 = 1e4: the turning point lies within 1e-3 of R2 at T = 1) is a hard sphere
+// of diameter R2, whose transport cross-section is pi R2^2 and whose first Chapman-Enskog self-
+// diffusion coefficient is Enskog's 3 / (8 n chi sigma^2) sqrt(T / pi). The turning point's
+// 0.1% inside R2 raises D by about 0.2%.
+TEST(BinarySelfDiffusion, StiffShellIsEnskogsHardSphere) {
+  const FrictionalPair stiff{1e4, 1.0, 1.1, 0.0};
+  const double sigma2 = stiff.R2 * stiff.R2;
+  EXPECT_NEAR(momentum_transfer_cross_section(stiff, 2.0) / (std::numbers::pi * sigma2), 0.998,
+              0.002);
+  const double n = 6 * 0.1 / std::numbers::pi, chi = chi_carnahan_starling(0.1), T = 1.0;
+  const double enskog = 3.0 / (8.0 * n * chi * sigma2) * std::sqrt(T / std::numbers::pi);
+  const double D = binary_self_diffusion(stiff, n, chi, T);
+  EXPECT_GT(D / enskog, 1.0);
+  EXPECT_LT(D / enskog, 1.006);
 }
