@@ -1,0 +1,65 @@
+// What the law files share (laws*.cpp): the verdict rule, the runs' columns, a heated ensemble
+// with its steady state, and the sections of check_laws. Internal to granular_validate.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "estimate.hpp"
+#include "fits.hpp"
+#include "laws.hpp"
+
+namespace granular::validate {
+
+// Passes where |measured - expected| <= 3 error + allowance.
+LawResult judge(std::string law, std::string group, double measured, double error, double expected,
+                double allowance, std::string note = "");
+
+const std::vector<double>& col(const io::Columns& c, const char* name);
+
+// Each run's `column` of one of its tables against that table's t.
+std::vector<TimeSeries> series_of(const Ensemble& e, io::Columns RunData::*table,
+                                  const char* column);
+
+double end_time(const Ensemble& e);
+
+// A prediction of the reduced model from the fitted k, with the error that k's own error gives
+// it (half the change over k +- k_error): k comes from a few seeds' free cooling, uncertain by
+// about 1%, and moves the ODE's T_s by 2/3 of that, as much as T_s's own error at N = 2000.
+// `predict(k)` is NaN where the model has no value.
+template <class Predict>
+kinetic::Estimate predicted_with_k_error(const CoolingReference& ref, Predict predict) {
+  const double value = predict(ref.k), dk = std::min(ref.k_error, 0.5 * ref.k);
+  const double spread = dk > 0 ? 0.5 * std::abs(predict(ref.k + dk) - predict(ref.k - dk)) : 0.0;
+  return {value, std::isfinite(spread) ? spread : 0.0};
+}
+
+// The error of a / b for independent a and b.
+inline double ratio_error(const kinetic::Estimate& a, const kinetic::Estimate& b) {
+  return std::abs(a.value / b.value) * std::hypot(a.error / a.value, b.error / b.value);
+}
+
+// A heated ensemble and its steady state.
+struct Heated {
+  const Ensemble* e;
+  SteadyState s;
+};
+
+using CoolingReferences = std::map<std::string, CoolingReference>;
+
+// The sections of check_laws, each adding its laws to `out`.
+void add_balance_laws(const std::vector<Ensemble>& ensembles, std::vector<LawResult>& out);
+void add_free_cooling_laws(const std::vector<Ensemble>& ensembles,
+                           const CoolingReferences& references, std::vector<LawResult>& out);
+void add_steady_state_laws(const std::vector<Heated>& heated, const CoolingReferences& references,
+                           std::vector<LawResult>& out);
+void add_dsmc_laws(const std::vector<Heated>& heated, const LawOptions& options,
+                   std::vector<LawResult>& out);
+void add_xi_scaling_laws(const std::vector<Heated>& heated, const CoolingReferences& references,
+                         std::vector<LawResult>& out);
+void add_density_laws(const std::vector<Heated>& heated, std::vector<LawResult>& out);
+
+}  // namespace granular::validate
