@@ -9,8 +9,10 @@
 
 #include <fmt/format.h>
 
+#include "binary_collision.hpp"
 #include "cooling_fit.hpp"
 #include "diffusion_fit.hpp"
+#include "enskog.hpp"
 #include "estimate.hpp"
 #include "fits.hpp"
 #include "law_support.hpp"
@@ -54,6 +56,19 @@ std::vector<TimeSeries> series_of(const Ensemble& e, io::Columns RunData::*table
 double end_time(const Ensemble& e) {
   return e.runs.front()->scene.run.time;
 }
+
+namespace {
+
+// The exact collision's self-diffusion coefficient at T for the ensemble's pair and density,
+// with Enskog's contact value at sigma = R1, as for the cooling constant.
+double binary_self_diffusion_at(const Ensemble& e, double T) {
+  const scene::Scene& sc = e.runs.front()->scene;
+  const kinetic::FrictionalPair pair{sc.potential.V0, sc.potential.R1, sc.potential.R2, e.mu()};
+  return kinetic::binary_self_diffusion(pair, sc.number_density(),
+                                        kinetic::chi_carnahan_starling(e.phi()), T);
+}
+
+}  // namespace
 
 std::string state_key(const Ensemble& e) {
   return fmt::format("{} {} {}", e.phi(), e.mu(), e.runs.front()->scene.system.particles);
@@ -151,6 +166,8 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
   std::vector<Heated> heated;
   for (const Ensemble& e : ensembles)
     if (e.heated() && e.xi() > 0) heated.push_back({&e, steady_state(e)});
+  for (Heated& h : heated)
+    if (h.s.has_msd && h.e->phi() <= 0.15) h.D_binary = binary_self_diffusion_at(*h.e, h.s.T);
   add_steady_state_laws(heated, references, out);
   add_xi_scaling_laws(heated, references, out);
   add_density_laws(heated, out);

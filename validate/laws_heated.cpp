@@ -14,6 +14,10 @@ namespace {
 constexpr double kOdeAllowance = 0.10;   // k fitted over the cooling decade, used at T_s
 constexpr double kDsmcAllowance = 0.01;  // the paper's "comparable": friction is not IHS
 constexpr double kStationarityAllowance = 0.02;
+// D from the exact collision is Chapman-Enskog's first approximation (1.6% low for hard spheres)
+// with Enskog's uncorrelated collisions: at phi = 0.10 elastic MD lies 6% above it and the
+// heated frictional gas 10% (README, validation), at every T_s alike.
+constexpr double kBinaryDiffusionAllowance = 0.15;
 
 }  // namespace
 
@@ -46,6 +50,14 @@ void add_steady_state_laws(const std::vector<Heated>& heated, const CoolingRefer
                                       "{:.4g} +- {:.2g} from free cooling",
                                       it->second.k, it->second.k_error)));
     }
+    // D against the exact collision's first Chapman-Enskog D at T_s (dilute: Enskog chi).
+    if (h.D_binary > 0)
+      out.push_back(judge("diffusion_vs_binary", e.label, h.s.D / h.D_binary,
+                          h.s.D_error / h.D_binary, 1.0, kBinaryDiffusionAllowance,
+                          fmt::format("D_MD = {:.4g} +- {:.2g} against {:.4g} from the exact "
+                                      "collision at T_s = {:.4g} (first Chapman-Enskog "
+                                      "approximation, chi_CS)",
+                                      h.s.D, h.s.D_error, h.D_binary, h.s.T)));
     // Sonine hierarchy.
     if (h.s.has_sonine) {
       const double m2 = std::abs(h.s.a2), m3 = std::abs(h.s.a3), m4 = std::abs(h.s.a4);

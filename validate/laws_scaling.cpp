@@ -16,6 +16,9 @@ constexpr double kScalingAllowance = 0.10;    // exponents from a few xi at fini
 constexpr double kCrossoverAllowance = 0.15;  // t_s from a smoothed, noisy derivative
 // |ln(T_s / T0)| below which the crossover time is not measurable (see crossover_time_vs_ode).
 constexpr double kMeasurableCrossoverDrop = 0.27;
+// D_MD / D_binary held within 1% of 1.10 from T_s = 0.19 to 2.1 (medium campaign): a drift of
+// 4% over the xi range of a campaign (ln 4 to ln 6) would move the slope by 0.02 to 0.03.
+constexpr double kBinaryScalingAllowance = 0.03;
 
 }  // namespace
 
@@ -29,14 +32,14 @@ void add_xi_scaling_laws(const std::vector<Heated>& heated, const CoolingReferen
     const std::string group =
         fmt::format("phi={:g} mu={:g}, xi from {:g} to {:g}", list.front()->e->phi(),
                     list.front()->e->mu(), list.front()->e->xi(), list.back()->e->xi());
-    std::vector<double> lx, lT, sT, lts, lD, sD, lxt, lxd, a2s, a2e;
+    std::vector<double> lx, lT, sT, lts, lD, sD, lxt, lxd, a2s, a2e, lD_binary;
     for (const Heated* h : list) {
       lx.push_back(std::log(h->e->xi())), lT.push_back(std::log(h->s.T)),
           sT.push_back(h->s.T_error / h->s.T + 1e-6);
       if (h->s.t_s > 0) lxt.push_back(std::log(h->e->xi())), lts.push_back(std::log(h->s.t_s));
       if (h->s.has_msd && h->s.D > 0)
         lxd.push_back(std::log(h->e->xi())), lD.push_back(std::log(h->s.D)),
-            sD.push_back(h->s.D_error / h->s.D + 1e-6);
+            sD.push_back(h->s.D_error / h->s.D + 1e-6), lD_binary.push_back(std::log(h->D_binary));
       if (h->s.has_sonine) a2s.push_back(h->s.a2), a2e.push_back(h->s.a2_error);
     }
     const LineFit fT = fit_line(lx, lT, sT);
@@ -97,6 +100,17 @@ void add_xi_scaling_laws(const std::vector<Heated>& heated, const CoolingReferen
       out.push_back(judge("diffusion_scaling", group, fD.slope, fD.slope_error, 2.0 / 3.0,
                           kScalingAllowance,
                           "slope of ln D against ln xi; D = (1/6) d<r^2>/dt over the second half"));
+      // The exponent the exact collision predicts at the measured T_s, with the same weights:
+      // the soft shell's diameter shrinks as T grows, so it is not half T_s's exponent.
+      if (std::all_of(lD_binary.begin(), lD_binary.end(),
+                      [](double v) { return std::isfinite(v); })) {
+        const double predicted = fit_line(lxd, lD_binary, sD).slope;
+        out.push_back(judge("diffusion_scaling_vs_binary", group, fD.slope - predicted,
+                            fD.slope_error, 0.0, kBinaryScalingAllowance,
+                            fmt::format("slope of ln D against ln xi, MD {:.4g} against {:.4g} "
+                                        "from the exact collision's D at each T_s",
+                                        fD.slope, predicted)));
+      }
     }
     if (a2s.size() >= 2 && list.front()->e->phi() <= 0.15) {
       double wsum = 0, mean = 0, chi2 = 0;

@@ -1,12 +1,16 @@
 // The validator's laws on synthetic ensembles whose truth is known: the comparisons with the
-// reduced ODE must carry the error of the k they take from free cooling.
+// reduced ODE must carry the error of the k they take from free cooling, and D is compared with
+// the exact collision's at the measured T_s.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <vector>
 
+#include "binary_collision.hpp"
 #include "cooling_model.hpp"
+#include "enskog.hpp"
 #include "laws.hpp"
 
 using namespace granular;
@@ -71,4 +75,40 @@ TEST(Laws, OdeComparisonCarriesTheCoolingConstantsError) {
   EXPECT_NEAR(k_fit.k_error, 0.01, 0.001);  // the seeds' spread
   const double expected = 2.0 / 3.0 * k_fit.k_error / k_fit.k;
   EXPECT_NEAR(0.5 * (ratio.upper - ratio.lower), expected, 0.1 * expected);
+}
+
+// Heated runs at xi = 0.4 and 0.8 that follow the ODE and diffuse with 1.1 times the exact
+// collision's D at their T_s (the MSD an exact line): diffusion_vs_binary must read 1.1 at both,
+// and the exponent against the exact collision's must read 0. The level and the exponent both
+// depend on the law taking the ensemble's own T_s, density and pair.
+TEST(Laws, DiffusionIsComparedWithTheExactCollisionAtTheMeasuredTemperature) {
+  const double k = 0.26;
+  auto haff = [k](double t) { return std::pow(1 + 0.5 * k * t, -2.0); };
+  std::vector<RunData> runs{run(1, 0, haff), run(2, 0, haff)};
+  const double n = 6 * 0.10 / std::numbers::pi, chi = kinetic::chi_carnahan_starling(0.10);
+  for (double xi : {0.4, 0.8}) {
+    const kinetic::ClosedForm ode({xi * xi, k}, 1.0);
+    for (int seed : {1, 2}) {
+      RunData r = run(seed, xi, [&](double t) { return ode.temperature(t); });
+      double sum = 0;
+      int rows = 0;
+      for (std::size_t i = 0; i < r.thermo["t"].size(); ++i)
+        if (r.thermo["t"][i] >= 30.0) sum += r.thermo["T"][i], ++rows;
+      const double D = 1.1 * kinetic::binary_self_diffusion({}, n, chi, sum / rows);
+      for (int i = 0; i <= 120; ++i)
+        r.msd["t"].push_back(0.5 * i), r.msd["msd"].push_back(6 * D * 0.5 * i);
+      runs.push_back(std::move(r));
+    }
+  }
+  LawOptions options;
+  options.run_dsmc = false;
+  const auto results = check_laws(group_by_scene(runs), options);
+  int compared = 0;
+  for (const LawResult& l : results) {
+    if (l.law != "diffusion_vs_binary") continue;
+    EXPECT_NEAR(l.measured, 1.1, 2e-3) << l.group;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 2);
+  EXPECT_NEAR(law(results, "diffusion_scaling_vs_binary").measured, 0.0, 2e-3);
 }
