@@ -51,6 +51,15 @@ Spread spread_over_runs(std::uint64_t seed, double tau_rows, double noise, Fit f
   return s;
 }
 
+// The runs' mean within four standard errors of `truth`, and the widened error's ratio to the
+// spread within the band about `expected_ratio` below and 1 above.
+void expect_error_near_spread(const Spread& s, double truth, double expected_ratio) {
+  EXPECT_NEAR(s.mean, truth, 4 * s.spread / std::sqrt(kRuns));
+  EXPECT_GT(s.mean_error / s.spread, expected_ratio - kRatioBand)
+      << s.mean_error << " vs " << s.spread;
+  EXPECT_LT(s.mean_error / s.spread, 1.0 + kRatioBand) << s.mean_error << " vs " << s.spread;
+}
+
 }  // namespace
 
 // Haff's law T/T0 = (1 + t/t0)^-2, t0 = 5, rows every 0.1 to t = 60, times e^noise: ln T's
@@ -65,10 +74,7 @@ TEST(CorrelatedFits, HaffExponentErrorIsItsSpread) {
     const auto h = granular::validate::fit_haff(t, ratio);
     return std::pair{h.alpha, h.alpha_error};
   };
-  const Spread s = spread_over_runs(3, 10.0, 0.02, fit);
-  EXPECT_NEAR(s.mean, 2.0, 4 * s.spread / std::sqrt(kRuns));
-  EXPECT_GT(s.mean_error / s.spread, 0.85 - kRatioBand) << s.mean_error << " vs " << s.spread;
-  EXPECT_LT(s.mean_error / s.spread, 1.0 + kRatioBand) << s.mean_error << " vs " << s.spread;
+  expect_error_near_spread(spread_over_runs(3, 10.0, 0.02, fit), 2.0, 0.85);
 }
 
 // T^(-1/2) = T0^(-1/2) + (k/2) t with k = 0.26, T0 = 1, fitted over T/T0 in [0.1, 1]: the
@@ -83,8 +89,5 @@ TEST(CorrelatedFits, CoolingConstantErrorIsItsSpread) {
     const auto f = granular::kinetic::fit_cooling_constant(t, T);
     return std::pair{f.k, f.k_error};
   };
-  const Spread s = spread_over_runs(4, 10.0, 0.02, fit);
-  EXPECT_NEAR(s.mean, 0.26, 4 * s.spread / std::sqrt(kRuns));
-  EXPECT_GT(s.mean_error / s.spread, 0.63 - kRatioBand) << s.mean_error << " vs " << s.spread;
-  EXPECT_LT(s.mean_error / s.spread, 1.0 + kRatioBand) << s.mean_error << " vs " << s.spread;
+  expect_error_near_spread(spread_over_runs(4, 10.0, 0.02, fit), 0.26, 0.63);
 }
