@@ -73,6 +73,7 @@ Command add_predict_command(CLI::App& cli) {
   struct Options {
     std::string scene, out, xi, k_from, solver = "closed-form", k_model = "binary";
     std::optional<double> k, T0;
+    bool diffusion = false;
     double rtol = 1e-10;
     int points = 400;
   };
@@ -91,6 +92,9 @@ Command add_predict_command(CLI::App& cli) {
   cmd->add_option("--rtol", opt->rtol, "relative tolerance of the ODE solver");
   cmd->add_option("--points", opt->points, "output times in prediction.csv")
       ->check(CLI::Range(2, 10'000'000));
+  cmd->add_flag("--diffusion", opt->diffusion,
+                "also D at T_s from the exact binary collision (first Chapman-Enskog "
+                "approximation; about a second)");
   cmd->add_option("-o,--output", opt->out, "output directory (default: runs/<scene>-predict)");
   return [opt]() -> int {
     const scene::Scene s = scene_or_default(opt->scene);
@@ -99,6 +103,9 @@ Command add_predict_command(CLI::App& cli) {
     const double xi = s.heating ? s.heating->xi : 0.0;
     const kinetic::CoolingModel model{xi * xi, k.k};  // m = 1
     kinetic::check_inputs(model, T0);
+    if (opt->diffusion && !(xi > 0))
+      throw std::invalid_argument(
+          fmt::format("--diffusion needs a steady state: [heating] xi = {:g}, must be > 0", xi));
     const auto solver = kinetic::make_temperature_solver(opt->solver, opt->rtol);
     const std::vector<double> xis =
         opt->xi.empty() ? std::vector<double>{} : parse_value_list(opt->xi, "--xi");
@@ -120,6 +127,17 @@ Command add_predict_command(CLI::App& cli) {
                               {"rtol", opt->rtol}, {"T_s", obs.steady_temperature}};
     summary["tau"] = obs.tau ? nlohmann::json(*obs.tau) : nlohmann::json(nullptr);
     summary["t_s"] = obs.crossover ? nlohmann::json(*obs.crossover) : nlohmann::json(nullptr);
+    // D in the steady state (the validator's law diffusion_vs_binary: MD lies 10% above it at
+    // phi = 0.10, with the T-dependence right).
+    std::optional<double> D_s;
+    if (opt->diffusion) {
+      const kinetic::FrictionalPair pair{s.potential.V0, s.potential.R1, s.potential.R2,
+                                         s.friction ? s.friction->mu : 0.0};
+      D_s = kinetic::binary_self_diffusion(pair, s.number_density(),
+                                           kinetic::chi_carnahan_starling(s.system.volume_fraction),
+                                           obs.steady_temperature);
+      summary["D_s"] = *D_s;
+    }
     if (!xis.empty()) {
       std::string sweep = "xi,T_s,tau,t_s\n";
       const auto start = std::chrono::steady_clock::now();
@@ -140,6 +158,8 @@ Command add_predict_command(CLI::App& cli) {
     io::write_file_atomically(dir + "/summary.json", summary.dump(2) + "\n");
     fmt::print("k    = {:.6g}  ({})\n", k.k, k.source);
     fmt::print("xi   = {:g}, T0 = {:g}, solver {}\n", xi, T0, solver->name());
+    if (D_s)
+      fmt::print("D_s  = {:.6g}  (exact binary collision at T_s, first Chapman-Enskog)\n", *D_s);
     fmt::print("T_s  = {:.6g}\ntau  = {}\nt_s  = {}\n-> {}/prediction.csv, summary.json\n",
                obs.steady_temperature,
                obs.tau ? fmt::format("{:.6g}", *obs.tau) : "never (T/T0 stays above 0.1)",

@@ -61,6 +61,15 @@ expect_exit 4 "an uncreatable output directory is a clear i/o error" -- "$granul
 check "the i/o message names the path" grep -q "plain_file/run" err.txt
 check "the file in the way is untouched" test "$(cat plain_file)" = data
 
+# The reduced model with the exact collision's D at T_s; a scene without heating has no T_s, and
+# --diffusion is then refused before anything is written.
+expect_exit 0 "predict gives D at T_s with --diffusion" -- "$granular" predict scene.toml --diffusion -o predicted
+check "the summary holds D_s" grep -Eq '"D_s": 0\.[0-9]+' predicted/summary.json
+sed '/^\[heating\]/,/^xi/d' scene.toml > unheated.toml
+expect_exit 2 "--diffusion without heating is rejected" -- "$granular" predict unheated.toml --diffusion -o unpredicted
+check "the message names the field and what is allowed" grep -q "\[heating\] xi = 0, must be > 0" err.txt
+check "nothing is created for a rejected prediction" test ! -e unpredicted
+
 # Reference: an uninterrupted run.
 expect_exit 0 "the reference run completes" -- "$granular" run scene.toml -o straight --threads 2
 expect_exit 0 "a complete run is recognised, not redone" -- "$granular" run scene.toml -o straight
