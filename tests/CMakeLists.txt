@@ -30,8 +30,6 @@ granular_test(test_diffusion_fit unit unit/test_diffusion_fit.cpp)
 target_link_libraries(test_diffusion_fit PRIVATE granular_validate)
 granular_test(test_correlated_fits unit unit/test_correlated_fits.cpp)
 target_link_libraries(test_correlated_fits PRIVATE granular_validate)
-granular_test(test_laws unit unit/test_laws.cpp)
-target_link_libraries(test_laws PRIVATE granular_validate)
 target_link_libraries(test_crossover PRIVATE granular_validate)
 
 # The sanitizer preset builds the unit tier only (GRANULAR_UNIT_TESTS_ONLY), to keep CI short.
@@ -46,6 +44,9 @@ granular_test(test_dry_friction_sde integration integration/test_dry_friction_sd
 granular_test(test_dsmc integration integration/test_dsmc.cpp)
 granular_test(test_binary_collision integration integration/test_binary_collision.cpp)
 granular_test(test_frictional_dsmc integration integration/test_frictional_dsmc.cpp)
+# The laws on synthetic ensembles: each exact-collision k or D they evaluate takes about a second.
+granular_test(test_laws integration integration/test_laws.cpp)
+target_link_libraries(test_laws PRIVATE granular_validate)
 granular_test(test_dense_packings long long/test_dense_packings.cpp)
 
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:granular>)

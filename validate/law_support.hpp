@@ -42,12 +42,12 @@ inline double ratio_error(const kinetic::Estimate& a, const kinetic::Estimate& b
   return std::abs(a.value / b.value) * std::hypot(a.error / a.value, b.error / b.value);
 }
 
-// A heated ensemble, its steady state, and the exact collision's D at its T_s where that
-// applies (phi <= 0.15, with an MSD; else 0).
+// A heated ensemble, its steady state, and the exact collision's D and k at its T_s where they
+// apply (phi <= 0.15; D with an MSD, k with friction; else 0).
 struct Heated {
   const Ensemble* e;
   SteadyState s;
-  double D_binary = 0;
+  double D_binary = 0, k_binary = 0;
 };
 
 using CoolingReferences = std::map<std::string, CoolingReference>;

@@ -59,13 +59,19 @@ double end_time(const Ensemble& e) {
 
 namespace {
 
-// The exact collision's self-diffusion coefficient at T for the ensemble's pair and density,
-// with Enskog's contact value at sigma = R1, as for the cooling constant.
-double binary_self_diffusion_at(const Ensemble& e, double T) {
+// The exact collision's self-diffusion coefficient and cooling constant at T for the ensemble's
+// pair and density, with Enskog's contact value at sigma = R1.
+kinetic::FrictionalPair pair_of(const Ensemble& e) {
   const scene::Scene& sc = e.runs.front()->scene;
-  const kinetic::FrictionalPair pair{sc.potential.V0, sc.potential.R1, sc.potential.R2, e.mu()};
-  return kinetic::binary_self_diffusion(pair, sc.number_density(),
+  return {sc.potential.V0, sc.potential.R1, sc.potential.R2, e.mu()};
+}
+double binary_self_diffusion_at(const Ensemble& e, double T) {
+  return kinetic::binary_self_diffusion(pair_of(e), e.runs.front()->scene.number_density(),
                                         kinetic::chi_carnahan_starling(e.phi()), T);
+}
+double binary_cooling_constant_at(const Ensemble& e, double T) {
+  return kinetic::binary_cooling_constant(pair_of(e), e.runs.front()->scene.number_density(),
+                                          kinetic::chi_carnahan_starling(e.phi()), T);
 }
 
 }  // namespace
@@ -166,8 +172,11 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
   std::vector<Heated> heated;
   for (const Ensemble& e : ensembles)
     if (e.heated() && e.xi() > 0) heated.push_back({&e, steady_state(e)});
-  for (Heated& h : heated)
-    if (h.s.has_msd && h.e->phi() <= 0.15) h.D_binary = binary_self_diffusion_at(*h.e, h.s.T);
+  for (Heated& h : heated) {
+    if (h.e->phi() > 0.15) continue;
+    if (h.s.has_msd) h.D_binary = binary_self_diffusion_at(*h.e, h.s.T);
+    if (h.e->mu() > 0) h.k_binary = binary_cooling_constant_at(*h.e, h.s.T);
+  }
   add_steady_state_laws(heated, references, out);
   add_xi_scaling_laws(heated, references, out);
   add_density_laws(heated, out);

@@ -79,13 +79,15 @@ TEST(Laws, OdeComparisonCarriesTheCoolingConstantsError) {
 
 // Heated runs at xi = 0.4 and 0.8 that follow the ODE and diffuse with 1.1 times the exact
 // collision's D at their T_s (the MSD an exact line): diffusion_vs_binary must read 1.1 at both,
-// and the exponent against the exact collision's must read 0. The level and the exponent both
-// depend on the law taking the ensemble's own T_s, density and pair.
-TEST(Laws, DiffusionIsComparedWithTheExactCollisionAtTheMeasuredTemperature) {
+// and the exponent against the exact collision's must read 0; T_s's exponent is compared with
+// the one the exact collision's k(T) gives. All of them depend on the laws taking the ensemble's
+// own T_s, density and pair.
+TEST(Laws, DiffusionAndTemperatureAreComparedWithTheExactCollisionAtTheMeasuredTemperature) {
   const double k = 0.26;
   auto haff = [k](double t) { return std::pow(1 + 0.5 * k * t, -2.0); };
   std::vector<RunData> runs{run(1, 0, haff), run(2, 0, haff)};
   const double n = 6 * 0.10 / std::numbers::pi, chi = kinetic::chi_carnahan_starling(0.10);
+  std::vector<double> measured_T_s;  // seed 1's; both seeds run the same T(t)
   for (double xi : {0.4, 0.8}) {
     const kinetic::ClosedForm ode({xi * xi, k}, 1.0);
     for (int seed : {1, 2}) {
@@ -95,6 +97,7 @@ TEST(Laws, DiffusionIsComparedWithTheExactCollisionAtTheMeasuredTemperature) {
       for (std::size_t i = 0; i < r.thermo["t"].size(); ++i)
         if (r.thermo["t"][i] >= 30.0) sum += r.thermo["T"][i], ++rows;
       const double D = 1.1 * kinetic::binary_self_diffusion({}, n, chi, sum / rows);
+      if (seed == 1) measured_T_s.push_back(sum / rows);
       for (int i = 0; i <= 120; ++i)
         r.msd["t"].push_back(0.5 * i), r.msd["msd"].push_back(6 * D * 0.5 * i);
       runs.push_back(std::move(r));
@@ -111,4 +114,14 @@ TEST(Laws, DiffusionIsComparedWithTheExactCollisionAtTheMeasuredTemperature) {
   }
   EXPECT_EQ(compared, 2);
   EXPECT_NEAR(law(results, "diffusion_scaling_vs_binary").measured, 0.0, 2e-3);
+  // T_s's exponent against the one the exact collision's k gives at the measured T_s: with two
+  // xi a factor 2 apart, (2/3) (2 ln 2 - ln(k(T_0.8) / k(T_0.4))) / ln 2.
+  const kinetic::FrictionalPair pair;
+  const double T4 = measured_T_s.at(0), T8 = measured_T_s.at(1);
+  const double k4 = kinetic::binary_cooling_constant(pair, n, chi, T4),
+               k8 = kinetic::binary_cooling_constant(pair, n, chi, T8);
+  const double predicted = 2.0 / 3.0 * (2 * std::log(2.0) - std::log(k8 / k4)) / std::log(2.0);
+  EXPECT_NEAR(law(results, "steady_temperature_scaling_vs_binary").measured,
+              std::log(T8 / T4) / std::log(2.0) - predicted, 1e-6);
+  EXPECT_GT(predicted, 4.0 / 3.0);  // k falls with T
 }
