@@ -23,6 +23,21 @@ constexpr double kBinaryScalingAllowance = 0.03;
 // 4% per decade of T, the exact collision's 3%, 0.004 apart in the T_s exponent.
 constexpr double kBinaryTemperatureScalingAllowance = 0.02;
 
+// The law `law`: an MD exponent `md` (ln `what` against ln xi at `lx`, weighted by `sigma`) minus
+// the one the exact collision's `theory` values at the same points give, with the same weights.
+// None where the theory has no finite value somewhere (no friction for k, say).
+void add_exponent_against_theory(const char* law, const std::string& group, const char* what,
+                                 const std::vector<double>& lx, const std::vector<double>& sigma,
+                                 const LineFit& md, const std::vector<double>& theory,
+                                 double allowance, const char* from, std::vector<LawResult>& out) {
+  if (!std::all_of(theory.begin(), theory.end(), [](double v) { return std::isfinite(v); })) return;
+  const double predicted = fit_line(lx, theory, sigma).slope;
+  out.push_back(judge(law, group, md.slope - predicted, md.slope_error, 0.0, allowance,
+                      fmt::format("slope of ln {} against ln xi, MD {:.4g} against {:.4g} from "
+                                  "the exact collision's {} at each T_s",
+                                  what, md.slope, predicted, from)));
+}
+
 }  // namespace
 
 void add_xi_scaling_laws(const std::vector<Heated>& heated, const CoolingReferences& references,
@@ -53,15 +68,8 @@ void add_xi_scaling_laws(const std::vector<Heated>& heated, const CoolingReferen
     // 4/3 holds for a k independent of T; the exact collision's k falls 3% per decade of T, and
     // T_s = (xi^2 / k(T_s))^(2/3) then rises a little faster. Its exponent at the measured T_s,
     // with the same weights.
-    if (std::all_of(lT_binary.begin(), lT_binary.end(),
-                    [](double v) { return std::isfinite(v); })) {
-      const double predicted = fit_line(lx, lT_binary, sT).slope;
-      out.push_back(judge("steady_temperature_scaling_vs_binary", group, fT.slope - predicted,
-                          fT.slope_error, 0.0, kBinaryTemperatureScalingAllowance,
-                          fmt::format("slope of ln T_s against ln xi, MD {:.4g} against {:.4g} "
-                                      "from the exact collision's k at each T_s",
-                                      fT.slope, predicted)));
-    }
+    add_exponent_against_theory("steady_temperature_scaling_vs_binary", group, "T_s", lx, sT, fT,
+                                lT_binary, kBinaryTemperatureScalingAllowance, "k", out);
     // t_s against the reduced model's own t_s at the same xi, T0 and fitted k: the asymptotic
     // slope -2/3 (linear relaxation 1/(1.5 k sqrt(T_s))) only holds for T0 >> T_s, and these runs
     // start at T0 = 1, so the reduced model is the sharp reference.
@@ -119,15 +127,8 @@ void add_xi_scaling_laws(const std::vector<Heated>& heated, const CoolingReferen
                           "slope of ln D against ln xi; D = (1/6) d<r^2>/dt over the second half"));
       // The exponent the exact collision predicts at the measured T_s, with the same weights:
       // the soft shell's diameter shrinks as T grows, so it is not half T_s's exponent.
-      if (std::all_of(lD_binary.begin(), lD_binary.end(),
-                      [](double v) { return std::isfinite(v); })) {
-        const double predicted = fit_line(lxd, lD_binary, sD).slope;
-        out.push_back(judge("diffusion_scaling_vs_binary", group, fD.slope - predicted,
-                            fD.slope_error, 0.0, kBinaryScalingAllowance,
-                            fmt::format("slope of ln D against ln xi, MD {:.4g} against {:.4g} "
-                                        "from the exact collision's D at each T_s",
-                                        fD.slope, predicted)));
-      }
+      add_exponent_against_theory("diffusion_scaling_vs_binary", group, "D", lxd, sD, fD, lD_binary,
+                                  kBinaryScalingAllowance, "D", out);
     }
     if (a2s.size() >= 2 && list.front()->e->phi() <= 0.15) {
       double wsum = 0, mean = 0, chi2 = 0;
