@@ -1,7 +1,8 @@
 // The laws the validator checks (README, "Validation"): each has a measured value with an
-// interval, the expected value, a tolerance and a verdict. Tolerances are 3 standard errors
-// (from seeds when an ensemble has several, else from block averages) plus a stated systematic
-// allowance where the law is only approximate for this model.
+// interval, the expected value, a tolerance and a verdict. Tolerances are 3 standard errors (the
+// larger of the seeds' spread and the runs' own errors: autocorrelation times for time averages,
+// correlated-row covariances for fits) plus a stated systematic allowance where the law is only
+// approximate for this model.
 #pragma once
 
 #include <cmath>
