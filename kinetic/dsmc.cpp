@@ -291,6 +291,8 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
           "[dsmc] needs 0 < dt <= sample_every and burn_in < time");
   const bool heated = p.heating != DsmcHeating::kNone;
   require(!heated || p.xi > 0, "white-noise DSMC needs xi > 0 ([heating] xi)");
+  require(!p.track_displacements || (heated && !p.kicks.lazy()),
+          "displacements need a heated gas with kicks every step (uniform or fixed_energy)");
 
   const auto start = std::chrono::steady_clock::now();
   const std::size_t N = static_cast<std::size_t>(p.particles);
@@ -350,6 +352,7 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   std::vector<double> a2s, a3s, a4s, Ts_samples;
   VdfHistogram vdf;
   std::vector<Vec> kick_scratch(step_kicks ? N : 0);
+  std::vector<Vec> travelled(p.track_displacements ? N : 0);
   const auto chunk = std::make_unique<CandidateChunk>();
 
   for (std::int64_t step = 1; step <= steps; ++step) {
@@ -410,6 +413,17 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
       if (step > burn_steps)
         a2s.push_back(s.a2), a3s.push_back(s.a3), a4s.push_back(s.a4),
             Ts_samples.push_back(m.temperature());
+    }
+    // The step's velocities, after its collisions and kicks, carry each molecule for dt.
+    if (p.track_displacements && step > burn_steps) {
+      for (std::size_t i = 0; i < N; ++i)
+        for (int a = 0; a < 3; ++a) travelled[i][a] += gas.m[i].v[a] * dt;
+      if (sample_now) {
+        double sum = 0;
+        for (const Vec& r : travelled) sum += norm2(r);
+        out.msd_t.push_back(static_cast<double>(step - burn_steps) * dt);
+        out.msd.push_back(sum / static_cast<double>(N));
+      }
     }
   }
   out.a2 = block_average(a2s);

@@ -50,6 +50,10 @@ struct DsmcParams {
   // collisions: the sampled T_s and a2 then have an O(dt^2) step bias. false reads the state at
   // the end of the step, whose bias is O(dt) (for `granular bench dsmc`).
   bool symmetric_readout = true;
+  // Each molecule's displacement, the integral of its velocity from the end of burn-in, for the
+  // self-diffusion coefficient (DsmcResult::msd). Heated gases only, with kicks applied every
+  // step (not lazy): a pending kick is not yet in the velocity that the displacement integrates.
+  bool track_displacements = false;
 };
 
 struct DsmcResult {
@@ -68,6 +72,9 @@ struct DsmcResult {
   // components in all, three per molecule and sample)
   std::vector<double> vdf_centres, vdf_density;
   double vdf_values = 0;
+  // With track_displacements: <|r(t) - r(burn-in)|^2> over the molecules at every sample after
+  // burn-in, t counted from the end of burn-in.
+  std::vector<double> msd_t, msd;
 };
 
 // The steady temperature that first-Sonine theory predicts for the parameters (sets dt).

@@ -44,6 +44,7 @@ granular_test(test_dry_friction_sde integration integration/test_dry_friction_sd
 granular_test(test_dsmc integration integration/test_dsmc.cpp)
 granular_test(test_binary_collision integration integration/test_binary_collision.cpp)
 granular_test(test_frictional_dsmc integration integration/test_frictional_dsmc.cpp)
+target_link_libraries(test_frictional_dsmc PRIVATE granular_validate)
 # The laws on synthetic ensembles: each exact-collision k or D they evaluate takes about a second.
 granular_test(test_laws integration integration/test_laws.cpp)
 target_link_libraries(test_laws PRIVATE granular_validate)

@@ -3,8 +3,11 @@
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
+#include "binary_collision.hpp"
 #include "collision_map.hpp"
+#include "diffusion_fit.hpp"
 #include "dsmc.hpp"
 
 using namespace granular::kinetic;
@@ -43,4 +46,34 @@ TEST(FrictionalDsmc, EncounterRateEnergyLossAndItsOwnSonineCoefficient) {
   const auto ihs = run_dsmc(q, InelasticHardSpheres{q.restitution});
   EXPECT_LT(r.a2.value - ihs.a2.value, -5 * std::hypot(r.a2.error, ihs.a2.error));
   EXPECT_LT(r.max_momentum, 0.05 * std::sqrt(r.temperature.value));
+}
+
+// The frictional gas's self-diffusion: each molecule's integrated velocity (kicks every step, so
+// the velocity holds them all) spreads with the D that the exact collision's momentum transfer
+// gives in the first Chapman-Enskog approximation at the gas's own T, chi = 1 for the
+// Boltzmann gas. Measured 1.006 and 0.998 (seeds 3 and 4, error 1.1% each), so the first
+// approximation is good to 1% here and MD's 10% above it (README, validation) lies beyond the
+// Boltzmann gas: Enskog's contact value and correlated collisions. Four standard errors of D.
+TEST(FrictionalDsmc, SelfDiffusionIsTheFirstChapmanEnskogApproximation) {
+  const FrictionalPair pair;
+  const CollisionMap map(pair);
+  DsmcParams p;
+  p.particles = 20000;
+  p.density = 6 * 0.1 / std::numbers::pi;
+  p.xi = 0.4;
+  p.kicks.uniform = true;
+  p.track_displacements = true;
+  p.time = 300;
+  p.burn_in = 50;
+  p.seed = 3;
+  const auto r = run_dsmc(p, map);
+  ASSERT_GT(r.msd.size(), 100u);
+  const auto fit =
+      granular::validate::diffusion_from_msd(r.msd_t, r.msd, 0.5 * r.msd_t.back(), p.particles);
+  const double D = binary_self_diffusion(pair, p.density, 1.0, r.temperature.value);
+  EXPECT_NEAR(fit.D / D, 1.0, 4 * fit.error / D) << fit.D << " +- " << fit.error << " vs " << D;
+  // Lazy kicks are not yet in the velocities: such a run is refused by name.
+  DsmcParams lazy = p;
+  lazy.kicks.uniform = false;
+  EXPECT_THROW(run_dsmc(lazy, map), std::invalid_argument);
 }
