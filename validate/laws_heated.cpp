@@ -14,10 +14,13 @@ namespace {
 constexpr double kOdeAllowance = 0.10;   // k fitted over the cooling decade, used at T_s
 constexpr double kDsmcAllowance = 0.01;  // the paper's "comparable": friction is not IHS
 constexpr double kStationarityAllowance = 0.02;
-// D from the exact collision is Chapman-Enskog's first approximation (1.6% low for hard spheres)
-// with Enskog's uncorrelated collisions: at phi = 0.10 elastic MD lies 6% above it and the
-// heated frictional gas 10% (README, validation), at every T_s alike.
-constexpr double kBinaryDiffusionAllowance = 0.15;
+// D from the exact collision holds for the Boltzmann gas (the frictional DSMC diffuses within 1%
+// of it), and MD approaches it as phi -> 0: 1.007 +- 0.006 at phi = 0.02 and 1.047 +- 0.007 at
+// 0.05, but 1.174 +- 0.014 at 0.10 (N = 20000; 1.10 at N = 2000), correlated collisions that
+// Enskog leaves out (README, validation). So it is judged up to phi = 0.05, allowing the 5% seen
+// there, and reported above.
+constexpr double kDiluteDiffusionPhi = 0.05;
+constexpr double kBinaryDiffusionAllowance = 0.05;
 
 }  // namespace
 
@@ -51,13 +54,22 @@ void add_steady_state_laws(const std::vector<Heated>& heated, const CoolingRefer
                                       it->second.k, it->second.k_error)));
     }
     // D against the exact collision's first Chapman-Enskog D at T_s (dilute: Enskog chi).
-    if (h.D_binary > 0)
-      out.push_back(judge("diffusion_vs_binary", e.label, h.s.D / h.D_binary,
+    if (h.D_binary > 0) {
+      LawResult l = judge("diffusion_vs_binary", e.label, h.s.D / h.D_binary,
                           h.s.D_error / h.D_binary, 1.0, kBinaryDiffusionAllowance,
                           fmt::format("D_MD = {:.4g} +- {:.2g} against {:.4g} from the exact "
                                       "collision at T_s = {:.4g} (first Chapman-Enskog "
                                       "approximation, chi_CS)",
-                                      h.s.D, h.s.D_error, h.D_binary, h.s.T)));
+                                      h.s.D, h.s.D_error, h.D_binary, h.s.T));
+      if (e.phi() > kDiluteDiffusionPhi) {
+        l.verdict = Verdict::kInfo, l.tolerance = 0;
+        l.note += fmt::format(
+            "; phi > {:g}: reported, not judged (correlated collisions raise D "
+            "above the Boltzmann gas's: 10% to 17% at phi = 0.10)",
+            kDiluteDiffusionPhi);
+      }
+      out.push_back(l);
+    }
     // Sonine hierarchy.
     if (h.s.has_sonine) {
       const double m2 = std::abs(h.s.a2), m3 = std::abs(h.s.a3), m4 = std::abs(h.s.a4);

@@ -110,6 +110,7 @@ TEST(Laws, DiffusionAndTemperatureAreComparedWithTheExactCollisionAtTheMeasuredT
   for (const LawResult& l : results) {
     if (l.law != "diffusion_vs_binary") continue;
     EXPECT_NEAR(l.measured, 1.1, 2e-3) << l.group;
+    EXPECT_EQ(l.verdict, Verdict::kInfo) << "phi = 0.10 is above the dilute limit it is judged in";
     ++compared;
   }
   EXPECT_EQ(compared, 2);
