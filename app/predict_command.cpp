@@ -127,8 +127,8 @@ Command add_predict_command(CLI::App& cli) {
                               {"rtol", opt->rtol}, {"T_s", obs.steady_temperature}};
     summary["tau"] = obs.tau ? nlohmann::json(*obs.tau) : nlohmann::json(nullptr);
     summary["t_s"] = obs.crossover ? nlohmann::json(*obs.crossover) : nlohmann::json(nullptr);
-    // D in the steady state (the validator's law diffusion_vs_binary: MD lies 10% above it at
-    // phi = 0.10, with the T-dependence right).
+    // D in the steady state (the validator's law diffusion_vs_binary: MD meets it within 1% at
+    // phi = 0.02 and lies 10% to 17% above it at phi = 0.10).
     std::optional<double> D_s;
     if (opt->diffusion) {
       const kinetic::FrictionalPair pair{s.potential.V0, s.potential.R1, s.potential.R2,
