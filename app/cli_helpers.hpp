@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "binary_collision.hpp"
 #include "scene.hpp"
 
 namespace granular::app {
@@ -15,6 +16,11 @@ std::vector<double> parse_value_list(const std::string& text, const std::string&
 // The scene named on the command line, or the embedded default when `path` is empty.
 scene::Scene scene_or_default(const std::string& path);
 std::string scene_stem(const std::string& path);
+
+// The scene's grains as the exact binary collision's pair (mu = 0 without [friction]).
+inline kinetic::FrictionalPair frictional_pair(const scene::Scene& s) {
+  return {s.potential.V0, s.potential.R1, s.potential.R2, s.friction ? s.friction->mu : 0.0};
+}
 
 // An output directory for derived results (prediction, DSMC, SDE, bench): created if absent;
 // accepted if empty or already holding `marker_file` from an earlier run of the same verb;

@@ -106,9 +106,7 @@ Command add_dsmc_command(CLI::App& cli) {
     if (opt->rule == "frictional") {
       if (!opt->sweep.empty()) throw std::invalid_argument("--sweep-e goes with --rule ihs");
       prepare_output_directory(dir, "summary.json");
-      const kinetic::FrictionalPair pair{s.potential.V0, s.potential.R1, s.potential.R2,
-                                         s.friction ? s.friction->mu : 0.0};
-      const kinetic::CollisionMap map(pair);
+      const kinetic::CollisionMap map(frictional_pair(s));
       const double map_error = map.interpolation_error(200, 1);
       const auto r = kinetic::run_dsmc(p, map);
       write_run(dir, p, r);
@@ -120,7 +118,7 @@ Command add_dsmc_command(CLI::App& cli) {
       io::write_file_atomically(dir + "/summary.json", j.dump(2) + "\n");
       fmt::print(
           "frictional gas, mu = {:g}: a2 = {:.6f} +- {:.6f}, a3 = {:.6f} +- {:.6f}, T_s = {:.6g}\n",
-          pair.mu, r.a2.value, r.a2.error, r.a3.value, r.a3.error, r.temperature.value);
+          map.pair().mu, r.a2.value, r.a2.error, r.a3.value, r.a3.error, r.temperature.value);
       fmt::print(
           "map: {:.2f} s, interpolation error {:.2g}; encounter rate {:.6g} (Enskog at R2 {:.6g}); "
           "energy loss {:.6g} (binary k: {:.6g}); {:.3g} collisions/s -> {}\n",

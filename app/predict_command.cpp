@@ -46,9 +46,10 @@ CoolingConstant choose_k(const scene::Scene& s, std::optional<double> k, const s
   if (model == "binary") {
     // k(T) from the exact binary collision varies ~3% per decade of T: evaluate it at T0.
     const double T_ref = T0 > 0 ? T0 : 1.0;
-    const kinetic::FrictionalPair pair{s.potential.V0, s.potential.R1, s.potential.R2, mu};
     return {
-        mu > 0 ? kinetic::binary_cooling_constant(pair, s.number_density(), chi, T_ref) : 0.0,
+        mu > 0
+            ? kinetic::binary_cooling_constant(frictional_pair(s), s.number_density(), chi, T_ref)
+            : 0.0,
         fmt::format(
             "exact binary frictional collision, Maxwellian average at T = {:g}, Carnahan-Starling "
             "chi({:g}) = {:.6g} with sigma = R1, n = {:.6g}",
@@ -131,9 +132,7 @@ Command add_predict_command(CLI::App& cli) {
     // phi = 0.02 and lies 10% to 17% above it at phi = 0.10).
     std::optional<double> D_s;
     if (opt->diffusion) {
-      const kinetic::FrictionalPair pair{s.potential.V0, s.potential.R1, s.potential.R2,
-                                         s.friction ? s.friction->mu : 0.0};
-      D_s = kinetic::binary_self_diffusion(pair, s.number_density(),
+      D_s = kinetic::binary_self_diffusion(frictional_pair(s), s.number_density(),
                                            kinetic::chi_carnahan_starling(s.system.volume_fraction),
                                            obs.steady_temperature);
       summary["D_s"] = *D_s;

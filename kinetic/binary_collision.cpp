@@ -97,44 +97,54 @@ CollisionOutcome collide_exactly(const FrictionalPair& pair, double w, double b,
   return out;
 }
 
-double energy_loss_cross_section(const FrictionalPair& pair, double w, double rtol) {
+namespace {
+
+// integral_0^R2 2 pi b per(collision at (w, b)) db: a cross-section of one collision outcome.
+template <class PerCollision>
+double over_impacts(const FrictionalPair& pair, double w, double rtol, PerCollision per) {
   return integrate(
-      [&](double b) {
-        return 2.0 * std::numbers::pi * b * collide_exactly(pair, w, b, 1e-9).energy_lost;
-      },
+      [&](double b) { return 2.0 * std::numbers::pi * b * per(collide_exactly(pair, w, b, 1e-9)); },
       0.0, pair.R2 * (1 - 1e-9), rtol);
+}
+
+// integral_0^hi weight(x) e^{-x^2} cross_section(2 sqrt(T) x) dx: a moment over Maxwellian
+// relative speeds w = 2 sqrt(T) x (reduced mass 1/2), its tail beyond hi negligible.
+template <class Weight, class CrossSection>
+double over_relative_speeds(double T, double hi, Weight weight, CrossSection cross_section) {
+  return integrate(
+      [&](double x) {
+        return weight(x) * std::exp(-x * x) * cross_section(2.0 * std::sqrt(T) * x);
+      },
+      1e-4, hi, 1e-4);
+}
+
+}  // namespace
+
+double energy_loss_cross_section(const FrictionalPair& pair, double w, double rtol) {
+  return over_impacts(pair, w, rtol, [](const CollisionOutcome& o) { return o.energy_lost; });
 }
 
 double binary_cooling_constant(const FrictionalPair& pair, double n, double chi, double T) {
   // Maxwellian relative speeds, reduced mass 1/2: f(w) = 4 pi w^2 (4 pi T)^{-3/2} e^{-w^2/(4T)};
   // with w = 2 sqrt(T) x, <w sigma_E> = (8 sqrt(T)/sqrt(pi)) integral_0^inf x^3 e^{-x^2} sigma_E
   // dx.
-  const double flux = integrate(
-      [&](double x) {
-        return x * x * x * std::exp(-x * x) *
-               energy_loss_cross_section(pair, 2.0 * std::sqrt(T) * x, 1e-5);
-      },
-      1e-4, 5.5, 1e-4);
+  const double flux = over_relative_speeds(
+      T, 5.5, [](double x) { return x * x * x; },
+      [&](double w) { return energy_loss_cross_section(pair, w, 1e-5); });
   const double mean = 8.0 * std::sqrt(T) / std::sqrt(std::numbers::pi) * flux;
   return n * chi * mean / 3.0 / std::pow(T, 1.5);
 }
 
 double momentum_transfer_cross_section(const FrictionalPair& pair, double w, double rtol) {
-  return integrate(
-      [&](double b) {
-        return 2.0 * std::numbers::pi * b * (1.0 - collide_exactly(pair, w, b, 1e-9).exit_gx / w);
-      },
-      0.0, pair.R2 * (1 - 1e-9), rtol);
+  return over_impacts(pair, w, rtol,
+                      [w](const CollisionOutcome& o) { return 1.0 - o.exit_gx / w; });
 }
 
 double binary_self_diffusion(const FrictionalPair& pair, double n, double chi, double T) {
   // mu_r = 1/2: Omega = sqrt(T / pi) integral_0^inf y^5 e^{-y^2} Q(2 y sqrt(T)) dy.
-  const double moment = integrate(
-      [&](double y) {
-        return std::pow(y, 5) * std::exp(-y * y) *
-               momentum_transfer_cross_section(pair, 2.0 * std::sqrt(T) * y, 1e-5);
-      },
-      1e-4, 6.0, 1e-4);
+  const double moment = over_relative_speeds(
+      T, 6.0, [](double y) { return std::pow(y, 5); },
+      [&](double w) { return momentum_transfer_cross_section(pair, w, 1e-5); });
   const double omega = std::sqrt(T / std::numbers::pi) * moment;
   return 3.0 * T / (8.0 * n * chi * omega);
 }

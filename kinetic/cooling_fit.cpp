@@ -27,8 +27,8 @@ CoolingFit fit_cooling_constant(const std::vector<double>& t, const std::vector<
   // tests/unit/test_correlated_fits.cpp).
   std::vector<double> residuals(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) residuals[i] = y[i] - (c0 + c1 * x[i]);
-  const double widen = x.size() >= 8 ? correlated_residuals_factor(residuals) : 1.0;
-  return {2.0 * c1, 2.0 * widen * std::sqrt(cov11), c0, static_cast<int>(x.size())};
+  return {2.0 * c1, 2.0 * correlated_residuals_factor(residuals) * std::sqrt(cov11), c0,
+          static_cast<int>(x.size())};
 }
 
 }  // namespace granular::kinetic

@@ -100,6 +100,7 @@ CorrelatedMean correlated_mean(const std::vector<double>& series) {
 }
 
 double correlated_residuals_factor(const std::vector<double>& residuals) {
+  if (residuals.size() < 8) return 1.0;
   return std::sqrt(2.0 * correlated_mean(residuals).tau);
 }
 

@@ -55,7 +55,7 @@ std::vector<CorrelatedMean> correlated_means(const std::vector<std::vector<doubl
 // takes for independent, are correlated: sqrt(2 tau), with tau the residuals' integrated
 // autocorrelation time in rows (correlated_mean), at least 1. A fit through n rows of noise of
 // correlation time tau has about n / (2 tau) independent rows; exact where the fitted curve's
-// slope varies little over tau. Needs at least 8 residuals.
+// slope varies little over tau. 1 below 8 residuals, too few to estimate tau.
 double correlated_residuals_factor(const std::vector<double>& residuals);
 
 }  // namespace granular::kinetic

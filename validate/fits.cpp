@@ -88,7 +88,7 @@ HaffFit fit_haff(const std::vector<double>& t, const std::vector<double>& T_rati
   const gsl_vector* r = gsl_multifit_nlinear_residual(w.get());
   std::vector<double> residuals(n);
   for (std::size_t i = 0; i < n; ++i) residuals[i] = gsl_vector_get(r, i);
-  const double widen = n >= 8 ? kinetic::correlated_residuals_factor(residuals) : 1.0;
+  const double widen = kinetic::correlated_residuals_factor(residuals);
   return {gsl_vector_get(p, 0), widen * std::sqrt(gsl_matrix_get(covar.get(), 0, 0) * s2),
           std::exp(gsl_vector_get(p, 1))};
 }

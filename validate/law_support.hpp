@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "binary_collision.hpp"
 #include "estimate.hpp"
 #include "fits.hpp"
 #include "laws.hpp"
@@ -25,6 +26,13 @@ std::vector<TimeSeries> series_of(const Ensemble& e, io::Columns RunData::*table
                                   const char* column);
 
 double end_time(const Ensemble& e);
+
+// The ensemble's grains as the exact collision's pair, and that collision's self-diffusion
+// coefficient and cooling constant at T for the ensemble's density, with Enskog's contact value
+// at sigma = R1.
+kinetic::FrictionalPair pair_of(const Ensemble& e);
+double binary_self_diffusion_at(const Ensemble& e, double T);
+double binary_cooling_constant_at(const Ensemble& e, double T);
 
 // A prediction of the reduced model from the fitted k, with the error that k's own error gives
 // it (half the change over k +- k_error): k comes from a few seeds' free cooling, uncertain by

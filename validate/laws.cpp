@@ -57,10 +57,6 @@ double end_time(const Ensemble& e) {
   return e.runs.front()->scene.run.time;
 }
 
-namespace {
-
-// The exact collision's self-diffusion coefficient and cooling constant at T for the ensemble's
-// pair and density, with Enskog's contact value at sigma = R1.
 kinetic::FrictionalPair pair_of(const Ensemble& e) {
   const scene::Scene& sc = e.runs.front()->scene;
   return {sc.potential.V0, sc.potential.R1, sc.potential.R2, e.mu()};
@@ -73,8 +69,6 @@ double binary_cooling_constant_at(const Ensemble& e, double T) {
   return kinetic::binary_cooling_constant(pair_of(e), e.runs.front()->scene.number_density(),
                                           kinetic::chi_carnahan_starling(e.phi()), T);
 }
-
-}  // namespace
 
 std::string state_key(const Ensemble& e) {
   return fmt::format("{} {} {}", e.phi(), e.mu(), e.runs.front()->scene.system.particles);

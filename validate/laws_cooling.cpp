@@ -63,11 +63,8 @@ void add_free_cooling_laws(const std::vector<Ensemble>& ensembles,
         e.mu(), n, e.runs.front()->scene.potential.R1, kinetic::chi_carnahan_starling(e.phi()));
     if (e.phi() <= 0.15) {
       // The binary-collision k at the fit window's middle temperature, sqrt(T0 * 0.1 T0).
-      const auto& sc = e.runs.front()->scene;
       const double T_mid = std::sqrt(0.1) * col(e.runs.front()->thermo, "T").front();
-      const kinetic::FrictionalPair pair{sc.potential.V0, sc.potential.R1, sc.potential.R2, e.mu()};
-      const double kb =
-          kinetic::binary_cooling_constant(pair, n, kinetic::chi_carnahan_starling(e.phi()), T_mid);
+      const double kb = binary_cooling_constant_at(e, T_mid);
       out.push_back(judge("cooling_constant_vs_binary", e.label, k.value / kb, k.error / kb, 1.0,
                           kBinaryAllowance,
                           fmt::format("k_MD = {:.4g}; exact binary collision k({:.3g}) = {:.4g} "

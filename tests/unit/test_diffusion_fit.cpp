@@ -24,7 +24,8 @@ struct Spread {
   double mean_D = 0, spread = 0, mean_error = 0, mean_residual_error = 0;
 };
 
-// Runs kRuns walkers' ensembles; `advance(x, v, rng)` moves one coordinate by kEvery.
+// Runs kRuns walkers' ensembles; `advance(x, v, rng, normal)` moves one coordinate (position x,
+// velocity v) by kEvery; v starts with spread `v_spread`.
 template <class Advance>
 Spread spread_over_runs(std::uint64_t seed, Advance advance, double v_spread) {
   std::mt19937_64 rng(seed);
