@@ -20,12 +20,19 @@ struct Motion {
   double g_eps;  // friction regularisation speed
 };
 
+// |(x, y)| for the O(1) lengths and speeds of a collision: std::hypot's guards against overflow
+// and underflow made it 37% of a validation's samples (the quick campaign's), and they cannot
+// trigger here.
+double norm(double x, double y) {
+  return std::sqrt(x * x + y * y);
+}
+
 // State (x, y, gx, gy): relative position and velocity in the collision plane. The relative
 // coordinate accelerates at (F_i - F_j)/m = 2 F_i / m.
 int relative_motion(double, const double s[], double ds[], void* params) {
   const auto* m = static_cast<const Motion*>(params);
   const FrictionalPair& p = m->pair;
-  const double r = std::hypot(s[0], s[1]);
+  const double r = norm(s[0], s[1]);
   ds[0] = s[2];
   ds[1] = s[3];
   if (r >= p.R2) {
@@ -39,7 +46,7 @@ int relative_motion(double, const double s[], double ds[], void* params) {
   // direction flips. Below g_eps = 1e-3 w the friction is scaled by g/g_eps, a continuous ramp
   // the error-controlled integrator can step through; the pair spends ~g_eps/|acceleration|
   // ~ 1e-5 time units there, which changes Delta E by ~1e-8 relative.
-  const double g = std::hypot(s[2], s[3]);
+  const double g = norm(s[2], s[3]);
   const double friction = p.mu * F / std::max(g, m->g_eps);
   ds[2] = 2.0 * (F * s[0] / r - friction * s[2]);
   ds[3] = 2.0 * (F * s[1] / r - friction * s[3]);
@@ -61,7 +68,7 @@ CollisionOutcome collide_exactly(const FrictionalPair& pair, double w, double b,
   if (!(w > 0) || !(b >= 0 && b < pair.R2))
     throw std::invalid_argument("binary collision needs w > 0 and 0 <= b < R2; got w = " +
                                 std::to_string(w) + ", b = " + std::to_string(b));
-  gsl_set_error_handler_off();
+  report_gsl_errors_as_status();
   Motion motion{pair, 1e-3 * w};
   gsl_odeiv2_system system{relative_motion, nullptr, 4, &motion};
   const double x0 = -std::sqrt(pair.R2 * pair.R2 - b * b);
@@ -83,7 +90,7 @@ CollisionOutcome collide_exactly(const FrictionalPair& pair, double w, double b,
       throw std::runtime_error("binary collision: the integrator failed at w = " +
                                std::to_string(w) + ", b = " + std::to_string(b) + " (GSL status " +
                                std::to_string(status) + ", t = " + std::to_string(t) + ")");
-    const double r = std::hypot(s[0], s[1]);
+    const double r = norm(s[0], s[1]);
     out.closest_approach = std::min(out.closest_approach, r);
     if (r >= pair.R2 && s[0] * s[2] + s[1] * s[3] > 0) break;  // outside and receding: done
   }

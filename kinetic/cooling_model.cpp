@@ -20,7 +20,7 @@ const double kSqrt3 = std::sqrt(3.0);
 // `tol` in x.
 template <class F>
 double bracketed_root(F f, double lo, double hi, double tol) {
-  gsl_set_error_handler_off();
+  report_gsl_errors_as_status();
   const RootSolverHandle solver(gsl_root_fsolver_alloc(gsl_root_fsolver_brent));
   if (!solver) throw std::bad_alloc();
   gsl_function fn{[](double x, void* p) { return (*static_cast<F*>(p))(x); }, &f};

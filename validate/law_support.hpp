@@ -34,6 +34,18 @@ kinetic::FrictionalPair pair_of(const Ensemble& e);
 double binary_self_diffusion_at(const Ensemble& e, double T);
 double binary_cooling_constant_at(const Ensemble& e, double T);
 
+// The exact collision applies up to this packing fraction (Enskog's chi, uncorrelated binary
+// collisions); beyond it the binary laws are not checked.
+inline constexpr double kBinaryPhiMax = 0.15;
+
+// A free-cooling ensemble's temperature at the middle of its k fit's window, sqrt(T0 * 0.1 T0),
+// where the exact collision's k is taken.
+double cooling_fit_mid_temperature(const Ensemble& e);
+
+// The exact collision's k of each free-cooling ensemble with friction at phi <= kBinaryPhiMax, at
+// cooling_fit_mid_temperature.
+using BinaryCoolingConstants = std::map<const Ensemble*, double>;
+
 // A prediction of the reduced model from the fitted k, with the error that k's own error gives
 // it (half the change over k +- k_error): k comes from a few seeds' free cooling, uncertain by
 // about 1%, and moves the ODE's T_s by 2/3 of that, as much as T_s's own error at N = 2000.
@@ -63,7 +75,8 @@ using CoolingReferences = std::map<std::string, CoolingReference>;
 // The sections of check_laws, each adding its laws to `out`.
 void add_balance_laws(const std::vector<Ensemble>& ensembles, std::vector<LawResult>& out);
 void add_free_cooling_laws(const std::vector<Ensemble>& ensembles,
-                           const CoolingReferences& references, std::vector<LawResult>& out);
+                           const CoolingReferences& references,
+                           const BinaryCoolingConstants& binary_k, std::vector<LawResult>& out);
 void add_steady_state_laws(const std::vector<Heated>& heated, const CoolingReferences& references,
                            std::vector<LawResult>& out);
 void add_dsmc_laws(const std::vector<Heated>& heated, const LawOptions& options,

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
+#include <functional>
 #include <map>
 #include <stdexcept>
 
@@ -157,20 +159,52 @@ SteadyState steady_state(const Ensemble& e) {
   return s;
 }
 
+namespace {
+
+// Runs every job once on OpenMP's threads, then rethrows the first failed job's exception (in
+// job order, whichever thread ran it).
+void run_in_parallel(const std::vector<std::function<void()>>& jobs) {
+  std::vector<std::exception_ptr> errors(jobs.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::size_t k = 0; k < jobs.size(); ++k) {
+    try {
+      jobs[k]();
+    } catch (...) {
+      errors[k] = std::current_exception();
+    }
+  }
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+}  // namespace
+
 std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
                                   const LawOptions& options) {
   std::vector<LawResult> out;
   add_balance_laws(ensembles, out);
   const auto references = cooling_references(ensembles);
-  add_free_cooling_laws(ensembles, references, out);
   std::vector<Heated> heated;
   for (const Ensemble& e : ensembles)
     if (e.heated() && e.xi() > 0) heated.push_back({&e, steady_state(e)});
+  // The exact collision's k and D take about a second each (an ODE for every impact parameter
+  // inside a double integral), most of a validation's time: they run as jobs on every thread,
+  // each writing only its own slot.
+  BinaryCoolingConstants binary_k;
+  std::vector<std::function<void()>> jobs;
+  for (const Ensemble& e : ensembles)
+    if (!e.heated() && e.mu() > 0 && e.phi() <= kBinaryPhiMax) binary_k[&e] = 0;
+  for (auto& [e, k] : binary_k)
+    jobs.push_back(
+        [e, &k] { k = binary_cooling_constant_at(*e, cooling_fit_mid_temperature(*e)); });
   for (Heated& h : heated) {
-    if (h.e->phi() > 0.15) continue;
-    if (h.s.has_msd) h.D_binary = binary_self_diffusion_at(*h.e, h.s.T);
-    if (h.e->mu() > 0) h.k_binary = binary_cooling_constant_at(*h.e, h.s.T);
+    if (h.e->phi() > kBinaryPhiMax) continue;
+    if (h.s.has_msd) jobs.push_back([&h] { h.D_binary = binary_self_diffusion_at(*h.e, h.s.T); });
+    if (h.e->mu() > 0)
+      jobs.push_back([&h] { h.k_binary = binary_cooling_constant_at(*h.e, h.s.T); });
   }
+  run_in_parallel(jobs);
+  add_free_cooling_laws(ensembles, references, binary_k, out);
   add_steady_state_laws(heated, references, out);
   add_xi_scaling_laws(heated, references, out);
   add_density_laws(heated, out);

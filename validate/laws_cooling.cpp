@@ -40,8 +40,13 @@ void add_balance_laws(const std::vector<Ensemble>& ensembles, std::vector<LawRes
     }
 }
 
+double cooling_fit_mid_temperature(const Ensemble& e) {
+  return std::sqrt(0.1) * col(e.runs.front()->thermo, "T").front();
+}
+
 void add_free_cooling_laws(const std::vector<Ensemble>& ensembles,
-                           const CoolingReferences& references, std::vector<LawResult>& out) {
+                           const CoolingReferences& references,
+                           const BinaryCoolingConstants& binary_k, std::vector<LawResult>& out) {
   for (const Ensemble& e : ensembles) {
     if (e.heated() || e.mu() == 0) continue;
     std::vector<double> alphas, alpha_errors;
@@ -61,10 +66,8 @@ void add_free_cooling_laws(const std::vector<Ensemble>& ensembles,
     const double n = e.runs.front()->scene.number_density();
     const double heuristic = kinetic::heuristic_cooling_constant(
         e.mu(), n, e.runs.front()->scene.potential.R1, kinetic::chi_carnahan_starling(e.phi()));
-    if (e.phi() <= 0.15) {
-      // The binary-collision k at the fit window's middle temperature, sqrt(T0 * 0.1 T0).
-      const double T_mid = std::sqrt(0.1) * col(e.runs.front()->thermo, "T").front();
-      const double kb = binary_cooling_constant_at(e, T_mid);
+    if (const auto found = binary_k.find(&e); found != binary_k.end()) {
+      const double T_mid = cooling_fit_mid_temperature(e), kb = found->second;
       out.push_back(judge("cooling_constant_vs_binary", e.label, k.value / kb, k.error / kb, 1.0,
                           kBinaryAllowance,
                           fmt::format("k_MD = {:.4g}; exact binary collision k({:.3g}) = {:.4g} "
