@@ -156,4 +156,20 @@ double binary_self_diffusion(const FrictionalPair& pair, double n, double chi, d
   return 3.0 * T / (8.0 * n * chi * omega);
 }
 
+double barker_henderson_diameter(const FrictionalPair& pair, double T) {
+  if (!(T > 0))
+    throw std::invalid_argument("Barker-Henderson diameter needs T > 0; got T = " +
+                                std::to_string(T));
+  report_gsl_errors_as_status();
+  // 1 - e^{-V/T} runs from 1 at R1, where V diverges (exp underflows to 0), to 0 at R2: smooth
+  // and bounded, so qags meets a tight tolerance in a few dozen points.
+  const double width = pair.R2 - pair.R1;
+  return pair.R1 + integrate(
+                       [&](double s) {
+                         const double q = (width - s) / s;  // s = r - R1
+                         return -std::expm1(-pair.V0 * q * q / T);
+                       },
+                       0.0, width, 1e-12);
+}
+
 }  // namespace granular::kinetic

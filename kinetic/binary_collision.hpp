@@ -48,4 +48,13 @@ double momentum_transfer_cross_section(const FrictionalPair& pair, double w, dou
 // drift, so in its steady state D = T / nu as well.
 double binary_self_diffusion(const FrictionalPair& pair, double n, double chi, double T);
 
+// The Barker-Henderson diameter of the pair's potential at temperature T,
+//   d(T) = R1 + integral_{R1}^{R2} (1 - e^{-V(r)/T}) dr:
+// the diameter of the hard spheres with the same integral of the Boltzmann factor, an effective
+// collision diameter between R1 (T -> infinity) and R2 (T -> 0) that shrinks as hotter grains
+// press deeper into the shell (1.087 at T = 0.3, 1.073 at T = 2.1 for the paper's shell). Enskog's
+// contact value taken at it, chi(phi (d/R1)^3), then falls with T, which chi at the fixed core
+// diameter R1 cannot do. Throws std::invalid_argument for T <= 0.
+double barker_henderson_diameter(const FrictionalPair& pair, double T);
+
 }  // namespace granular::kinetic

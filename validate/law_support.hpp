@@ -33,6 +33,10 @@ double end_time(const Ensemble& e);
 kinetic::FrictionalPair pair_of(const Ensemble& e);
 double binary_self_diffusion_at(const Ensemble& e, double T);
 double binary_cooling_constant_at(const Ensemble& e, double T);
+// chi_CS at the ensemble's Barker-Henderson diameter d(T) over chi_CS at sigma = R1: the factor
+// by which the exact collision's k (and 1/D) grow when the contact value is taken at the
+// effective collision diameter (kinetic::barker_henderson_diameter) instead of the core's.
+double barker_henderson_contact_ratio(const Ensemble& e, double T);
 
 // The exact collision applies up to this packing fraction (Enskog's chi, uncorrelated binary
 // collisions); beyond it the binary laws are not checked.

@@ -72,6 +72,13 @@ double binary_cooling_constant_at(const Ensemble& e, double T) {
                                           kinetic::chi_carnahan_starling(e.phi()), T);
 }
 
+double barker_henderson_contact_ratio(const Ensemble& e, double T) {
+  const kinetic::FrictionalPair pair = pair_of(e);
+  const double d = kinetic::barker_henderson_diameter(pair, T) / pair.R1;
+  return kinetic::chi_carnahan_starling(e.phi() * d * d * d) /
+         kinetic::chi_carnahan_starling(e.phi());
+}
+
 std::string state_key(const Ensemble& e) {
   return fmt::format("{} {} {}", e.phi(), e.mu(), e.runs.front()->scene.system.particles);
 }

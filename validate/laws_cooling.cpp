@@ -68,11 +68,12 @@ void add_free_cooling_laws(const std::vector<Ensemble>& ensembles,
         e.mu(), n, e.runs.front()->scene.potential.R1, kinetic::chi_carnahan_starling(e.phi()));
     if (const auto found = binary_k.find(&e); found != binary_k.end()) {
       const double T_mid = cooling_fit_mid_temperature(e), kb = found->second;
-      out.push_back(judge("cooling_constant_vs_binary", e.label, k.value / kb, k.error / kb, 1.0,
-                          kBinaryAllowance,
-                          fmt::format("k_MD = {:.4g}; exact binary collision k({:.3g}) = {:.4g} "
-                                      "with chi_CS(phi), sigma = R1",
-                                      k.value, T_mid, kb)));
+      out.push_back(judge(
+          "cooling_constant_vs_binary", e.label, k.value / kb, k.error / kb, 1.0, kBinaryAllowance,
+          fmt::format("k_MD = {:.4g}; exact binary collision k({:.3g}) = {:.4g} "
+                      "with chi_CS(phi), sigma = R1 ({:.4g} with chi at the "
+                      "Barker-Henderson diameter)",
+                      k.value, T_mid, kb, kb * barker_henderson_contact_ratio(e, T_mid))));
     }
     out.push_back({"cooling_constant_vs_heuristic", e.label, k.value / heuristic,
                    (k.value - k.error) / heuristic, (k.value + k.error) / heuristic, 1.0, 0.0,

@@ -19,9 +19,12 @@ constexpr double kMeasurableCrossoverDrop = 0.27;
 // D_MD / D_binary held within 1% of 1.10 from T_s = 0.19 to 2.1 (medium campaign): a drift of
 // 4% over the xi range of a campaign (ln 4 to ln 6) would move the slope by 0.02 to 0.03.
 constexpr double kBinaryScalingAllowance = 0.03;
-// The medium campaign's T_s / T_s(ODE, k fixed) rises 2.8% from T_s = 0.19 to 2.1: MD's k falls
-// 4% per decade of T, the exact collision's 3%, 0.004 apart in the T_s exponent.
-constexpr double kBinaryTemperatureScalingAllowance = 0.02;
+// The T_s exponent from the exact collision depends on how its k changes with T, and so on the
+// contact value's convention: chi at the Barker-Henderson diameter, which falls with T, gives
+// 1.352 over the quick campaign's T_s, chi at the fixed core diameter R1 1.345. MD: 1.355 +-
+// 0.003 (the quick scenes, ten seeds) and 1.349 +- 0.003 (medium). The allowance is that
+// convention's spread, 0.007, rounded up.
+constexpr double kBinaryTemperatureScalingAllowance = 0.01;
 
 // The law `law`: an MD exponent `md` (ln `what` against ln xi at `lx`, weighted by `sigma`) minus
 // the one the exact collision's `theory` values at the same points give, with the same weights.
@@ -50,12 +53,18 @@ void add_xi_scaling_laws(const std::vector<Heated>& heated, const CoolingReferen
     const std::string group =
         fmt::format("phi={:g} mu={:g}, xi from {:g} to {:g}", list.front()->e->phi(),
                     list.front()->e->mu(), list.front()->e->xi(), list.back()->e->xi());
-    std::vector<double> lx, lT, sT, lts, lD, sD, lxt, lxd, a2s, a2e, lD_binary, lT_binary;
+    std::vector<double> lx, lT, sT, lts, lD, sD, lxt, lxd, a2s, a2e, lD_binary, lT_binary,
+        lT_binary_bh;
     for (const Heated* h : list) {
       lx.push_back(std::log(h->e->xi())), lT.push_back(std::log(h->s.T)),
           sT.push_back(h->s.T_error / h->s.T + 1e-6);
-      // The steady temperature dT/dt = 0 gives with the exact collision's k at the measured T_s.
-      lT_binary.push_back(2.0 / 3.0 * std::log(h->e->xi() * h->e->xi() / h->k_binary));
+      // The steady temperature dT/dt = 0 gives with the exact collision's k at the measured T_s,
+      // with chi at sigma = R1 and at the Barker-Henderson diameter.
+      const double xi2 = h->e->xi() * h->e->xi();
+      lT_binary.push_back(2.0 / 3.0 * std::log(xi2 / h->k_binary));
+      lT_binary_bh.push_back(
+          2.0 / 3.0 *
+          std::log(xi2 / (h->k_binary * barker_henderson_contact_ratio(*h->e, h->s.T))));
       if (h->s.t_s > 0) lxt.push_back(std::log(h->e->xi())), lts.push_back(std::log(h->s.t_s));
       if (h->s.has_msd && h->s.D > 0)
         lxd.push_back(std::log(h->e->xi())), lD.push_back(std::log(h->s.D)),
@@ -65,11 +74,22 @@ void add_xi_scaling_laws(const std::vector<Heated>& heated, const CoolingReferen
     const LineFit fT = fit_line(lx, lT, sT);
     out.push_back(judge("steady_temperature_scaling", group, fT.slope, fT.slope_error, 4.0 / 3.0,
                         kScalingAllowance, "slope of ln T_s against ln xi"));
-    // 4/3 holds for a k independent of T; the exact collision's k falls 3% per decade of T, and
-    // T_s = (xi^2 / k(T_s))^(2/3) then rises a little faster. Its exponent at the measured T_s,
-    // with the same weights.
+    // 4/3 holds for a k independent of T; the exact collision's k falls 3% per decade of T with
+    // chi at R1, and 4.6% with chi at the Barker-Henderson diameter, which shrinks as T grows,
+    // and T_s = (xi^2 / k(T_s))^(2/3) then rises a little faster. Its exponent at the measured
+    // T_s, with the same weights; judged with the effective diameter's chi, which alone lets the
+    // collision rate's contact value change with T.
+    const bool finite =
+        std::all_of(lT_binary.begin(), lT_binary.end(), [](double v) { return std::isfinite(v); });
+    const std::string from =
+        finite ? fmt::format(
+                     "k with chi_CS at the Barker-Henderson diameter (with chi at sigma "
+                     "= R1: {:.4g})",
+                     fit_line(lx, lT_binary, sT).slope)
+               : std::string("k");
     add_exponent_against_theory("steady_temperature_scaling_vs_binary", group, "T_s", lx, sT, fT,
-                                lT_binary, kBinaryTemperatureScalingAllowance, "k", out);
+                                lT_binary_bh, kBinaryTemperatureScalingAllowance, from.c_str(),
+                                out);
     // t_s against the reduced model's own t_s at the same xi, T0 and fitted k: the asymptotic
     // slope -2/3 (linear relaxation 1/(1.5 k sqrt(T_s))) only holds for T0 >> T_s, and these runs
     // start at T0 = 1, so the reduced model is the sharp reference.

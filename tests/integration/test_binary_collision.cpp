@@ -163,3 +163,27 @@ TEST(BinarySelfDiffusion, StiffShellIsEnskogsHardSphere) {
   EXPECT_GT(D / enskog, 1.0);
   EXPECT_LT(D / enskog, 1.006);
 }
+
+// At low T the shell is nearly hard: with s = r - R1 = w / (1 + q), w = R2 - R1, and a = V0 / T,
+// d - R1 = w integral_0^inf 2 a q e^{-a q^2} / (1 + q) dq (by parts), and expanding 1 / (1 + q)
+// gives the asymptotic series w sum_k (-1)^k Gamma(1 + k/2) a^{-k/2}. At a = 1000, six terms
+// leave an error of about the seventh, 6e-9 w; the quadrature must match them to 1e-8 w. At higher
+// T the diameter falls monotonically towards R1, and stays inside (R1, R2).
+TEST(BarkerHendersonDiameter, MatchesTheLowTemperatureSeriesAndShrinksWithT) {
+  const FrictionalPair pair{10.0, 1.0, 1.1, 0.1};
+  const double w = pair.R2 - pair.R1, a = pair.V0 / 0.01;
+  double series = 0;
+  for (int k = 0; k < 6; ++k)
+    series += std::pow(-1.0, k) * std::tgamma(1 + 0.5 * k) * std::pow(a, -0.5 * k);
+  EXPECT_NEAR(barker_henderson_diameter(pair, 0.01), pair.R1 + w * series, 1e-8 * w);
+  double last = pair.R2;
+  for (double T : {0.1, 0.3, 1.0, 3.0, 10.0, 100.0}) {
+    const double d = barker_henderson_diameter(pair, T);
+    EXPECT_LT(d, last) << "T = " << T;
+    EXPECT_GT(d, pair.R1) << "T = " << T;
+    last = d;
+  }
+  // The paper's shell at T = 0.3: a midpoint rule on 4e5 intervals gives 1.0870997.
+  EXPECT_NEAR(barker_henderson_diameter(pair, 0.3), 1.0870997, 1e-6);
+  EXPECT_THROW(barker_henderson_diameter(pair, 0.0), std::invalid_argument);
+}

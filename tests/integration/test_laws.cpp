@@ -115,14 +115,24 @@ TEST(Laws, DiffusionAndTemperatureAreComparedWithTheExactCollisionAtTheMeasuredT
   }
   EXPECT_EQ(compared, 2);
   EXPECT_NEAR(law(results, "diffusion_scaling_vs_binary").measured, 0.0, 2e-3);
-  // T_s's exponent against the one the exact collision's k gives at the measured T_s: with two
-  // xi a factor 2 apart, (2/3) (2 ln 2 - ln(k(T_0.8) / k(T_0.4))) / ln 2.
+  // T_s's exponent against the one the exact collision's k gives at the measured T_s, with
+  // Enskog's chi at the Barker-Henderson diameter d(T): with two xi a factor 2 apart,
+  // (2/3) (2 ln 2 - ln(k(T_0.8) / k(T_0.4))) / ln 2.
   const kinetic::FrictionalPair pair;
   const double T4 = measured_T_s.at(0), T8 = measured_T_s.at(1);
-  const double k4 = kinetic::binary_cooling_constant(pair, n, chi, T4),
-               k8 = kinetic::binary_cooling_constant(pair, n, chi, T8);
-  const double predicted = 2.0 / 3.0 * (2 * std::log(2.0) - std::log(k8 / k4)) / std::log(2.0);
+  auto k_at = [&](double T, bool effective_diameter) {
+    const double d = effective_diameter ? kinetic::barker_henderson_diameter(pair, T) : pair.R1;
+    return kinetic::binary_cooling_constant(pair, n,
+                                            kinetic::chi_carnahan_starling(0.10 * d * d * d), T);
+  };
+  auto exponent = [&](bool effective_diameter) {
+    const double k4 = k_at(T4, effective_diameter), k8 = k_at(T8, effective_diameter);
+    return 2.0 / 3.0 * (2 * std::log(2.0) - std::log(k8 / k4)) / std::log(2.0);
+  };
+  const double predicted = exponent(true);
   EXPECT_NEAR(law(results, "steady_temperature_scaling_vs_binary").measured,
               std::log(T8 / T4) / std::log(2.0) - predicted, 1e-6);
-  EXPECT_GT(predicted, 4.0 / 3.0);  // k falls with T
+  // k falls with T, faster where the contact value follows the shrinking diameter.
+  EXPECT_GT(exponent(false), 4.0 / 3.0);
+  EXPECT_GT(predicted, exponent(false) + 0.003);
 }
