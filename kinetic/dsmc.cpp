@@ -11,6 +11,7 @@
 #include "binary_collision.hpp"
 #include "collision_map.hpp"
 #include "dsmc_candidates.hpp"
+#include "dsmc_sampling.hpp"
 
 namespace granular::kinetic {
 namespace {
@@ -21,131 +22,6 @@ void require(bool ok, const std::string& what) {
 
 double enskog_dilute(double n, double sigma, double T) {
   return 4.0 * std::sqrt(std::numbers::pi) * n * sigma * sigma * std::sqrt(T);
-}
-
-// The gas and the widths of its pending noise.
-struct Gas {
-  std::vector<Molecule> m;
-  NoiseWidths widths{0.0};
-};
-
-// The VDF of c = v_a / sqrt(2T) per component, pooled over samples: bin k covers
-// [-kCMax + k w, -kCMax + (k+1) w) with w = 2 kCMax / kBins.
-struct VdfHistogram {
-  static constexpr int kBins = 80;
-  static constexpr double kCMax = 4.0;
-  std::vector<double> counts = std::vector<double>(kBins, 0.0);
-  double counted = 0;
-};
-
-// The moments of the gas relative to `mean`, each molecule averaged over its pending noise of
-// variance per_step (step - noise_step + offset) per component (noisy_moments). In eight-lane
-// sums: the polynomials are most of a sample's arithmetic.
-VelocityMoments moments_with_pending_noise(std::vector<Molecule>& gas, const Vec& mean,
-                                           double per_step, std::int64_t step, double offset) {
-  double v2 = 0, v4 = 0, v6 = 0, v8 = 0;
-  const std::size_t N = gas.size();
-  const double clock = static_cast<double>(step) + offset;
-  // Read-only: the stores of shifted components, mixed with loads of the records, stalled on
-  // forwarding and cost as much as the arithmetic.
-#pragma omp simd reduction(+ : v2, v4, v6, v8)
-  for (std::size_t i = 0; i < N; ++i) {
-    const Molecule& u = gas[i];
-    const double wx = u.v[0] - mean[0], wy = u.v[1] - mean[1], wz = u.v[2] - mean[2];
-    const double w2 = wx * wx + wy * wy + wz * wz;
-    const NoisyMoments m =
-        noisy_moments(w2, per_step * (clock - static_cast<double>(u.noise_step)));
-    v2 += m.m2, v4 += m.m4, v6 += m.m6, v8 += m.m8;
-  }
-  // The stored velocities are re-centred only once the mean has drifted by 1% of the thermal
-  // speed: collisions see velocity differences only, and the moments are taken relative to the
-  // mean in any case, so a drift costs nothing until it would cost precision. Re-centring at
-  // every sample was a store pass over the gas, 4% of a run.
-  if (norm2(mean) > 1e-4 * v2 / static_cast<double>(N))
-    for (Molecule& u : gas)
-      for (int a = 0; a < 3; ++a) u.v[a] -= mean[a];
-  VelocityMoments m;
-  m.n = static_cast<double>(N), m.v2 = v2, m.v4 = v4, m.v6 = v6, m.v8 = v8;
-  return m;
-}
-
-// The mean velocity, in four sets of sums (molecule i into set i % 4): GCC does not vectorise
-// these reductions over the records, and one set's chains of dependent additions had made this
-// pass as slow as the moments' polynomials.
-Vec mean_velocity(const std::vector<Molecule>& gas) {
-  constexpr std::size_t kSets = 4;
-  const std::size_t N = gas.size();
-  std::array<Vec, kSets> sums{};
-  std::size_t i = 0;
-  for (; i + kSets <= N; i += kSets)
-    for (std::size_t k = 0; k < kSets; ++k)
-      for (int a = 0; a < 3; ++a) sums[k][a] += gas[i + k].v[a];
-  for (; i < N; ++i)
-    for (int a = 0; a < 3; ++a) sums[0][a] += gas[i].v[a];
-  Vec mean = {0, 0, 0};
-  for (int a = 0; a < 3; ++a)
-    mean[a] = (sums[0][a] + sums[1][a] + sums[2][a] + sums[3][a]) / static_cast<double>(N);
-  return mean;
-}
-
-// Adds to the VDF one draw of every molecule's velocity relative to `mean`, its pending noise of
-// variance per_step (step - noise_step + offset) drawn for the histogram alone: the draw is a
-// sample of the velocity's law at this time, and the molecule keeps its noise pending, so the
-// run does not depend on whether a VDF is taken. The bins' scale is sqrt(2 T).
-void add_to_vdf(const std::vector<Molecule>& gas, const Vec& mean, double per_step,
-                std::int64_t step, double offset, double T, BatchedRng& noise_rng,
-                VdfHistogram& vdf) {
-  const std::size_t N = gas.size();
-  const double to_bin = VdfHistogram::kBins / (2 * VdfHistogram::kCMax * std::sqrt(2.0 * T));
-  const double clock = static_cast<double>(step) + offset;
-  // One integer histogram per component keeps a run of hits on one bin from waiting on itself.
-  std::array<std::array<std::int64_t, VdfHistogram::kBins>, 3> hits{};
-  constexpr std::size_t kBatch = 256;
-  std::array<double, 3 * kBatch> z{};  // zero where nothing is pending (the kick variants)
-  for (std::size_t begin = 0; begin < N; begin += kBatch) {
-    const std::size_t end = std::min(N, begin + kBatch);
-    if (per_step > 0) noise_rng.normals(z.data(), 3 * (end - begin));
-    for (std::size_t i = begin; i < end; ++i) {
-      const Molecule& u = gas[i];
-      const double width =
-          std::sqrt(per_step * std::max(0.0, clock - static_cast<double>(u.noise_step)));
-      for (int a = 0; a < 3; ++a) {
-        const double w =
-            u.v[a] - mean[a] + width * z[3 * (i - begin) + static_cast<std::size_t>(a)];
-        const double k = w * to_bin + VdfHistogram::kBins / 2.0;
-        if (k >= 0 && k < VdfHistogram::kBins) ++hits[a][static_cast<std::size_t>(k)];
-      }
-    }
-  }
-  for (const auto& component : hits)
-    for (std::size_t k = 0; k < component.size(); ++k)
-      vdf.counts[k] += static_cast<double>(component[k]);
-  vdf.counted += 3.0 * static_cast<double>(N);
-}
-
-// A sample: the mean velocity, and the moments relative to it (the noise's mean kick removed,
-// exactly).
-//
-// The white noise pending on a molecule since it was last brought up to date is a Gaussian of
-// known variance s per component. It stays pending, and the molecule enters the moments averaged
-// over it (noisy_moments): a Rao-Blackwellised sample, unbiased and of smaller variance than one
-// draw, with no normals to draw (three per molecule had made the sample a fifth of a run's time).
-// It leaves out only the pending noise's share of the mean, a relative O(s / (N T)) ~ 1e-7 in the
-// moments.
-//
-// `offset` (in steps) adds noise still to come: a molecule brought up to date at step k has had
-// the noise of step k before its collisions of step k, so a sample at the end of a step sees the
-// gas just after its collisions, at the bottom of the sawtooth that the step's heating and
-// cooling draw. Half a step more is the state of the symmetric (Strang) splitting
-// N(dt/2) C(dt) N(dt/2), whose product over many steps is the same sequence of operations: the
-// trajectory is untouched, and the O(dt) bias of the sampled T and a2 becomes O(dt^2)
-// (`granular bench dsmc` measures both readouts).
-VelocityMoments take_sample(Gas& gas, std::int64_t step, double per_step, double offset,
-                            BatchedRng& noise_rng, Vec& mean, VdfHistogram* vdf) {
-  mean = mean_velocity(gas.m);
-  const VelocityMoments m = moments_with_pending_noise(gas.m, mean, per_step, step, offset);
-  if (vdf) add_to_vdf(gas.m, mean, per_step, step, offset, m.temperature(), noise_rng, *vdf);
-  return m;
 }
 
 // The frictional grains' true collision from the tabulated map: b with pdf ~ b on [0, R2), a
@@ -282,8 +158,7 @@ void apply_step_kicks(Gas& gas, DsmcKicks kicks, double fraction, BatchedRng& no
     for (int a = 0; a < 3; ++a) gas.m[i].v[a] += amplitude * w[i][a];
 }
 
-template <class Rule>
-DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
+void check(const DsmcParams& p) {
   require(p.particles >= 2, "[dsmc] particles = " + std::to_string(p.particles) + ": must be >= 2");
   require(p.density > 0 && p.sigma > 0 && p.temperature > 0,
           "density, sigma and temperature must be > 0");
@@ -293,7 +168,54 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   require(!heated || p.xi > 0, "white-noise DSMC needs xi > 0 ([heating] xi)");
   require(!p.track_displacements || (heated && !p.kicks.lazy()),
           "displacements need a heated gas with kicks every step (uniform or fixed_energy)");
+}
 
+// Homogeneous cooling: rescales the gas to the reference energy (the collision rule is linear in
+// velocities, so the scaled state is unchanged; only the clock speeds up) and returns it as the
+// tracked energy. The energy is tracked incrementally between rescalings, but each rescaling
+// starts from the gas's own energy: scaling by sqrt(E0 / tracked) multiplies any error of the
+// tracked energy by E0 / tracked, about 1.1, every time, and over a few hundred rescalings the
+// rounding of the running sum had grown into a runaway (T doubled, then NaN, at N = 1e5 after
+// 280 mean free times).
+// The bound g_max must shrink with the gas: scaled with it alone it would only grow, as
+// collisions slow the fastest pairs, and the acceptance would fall without limit. Any
+// |v_i - v_j| <= 2 max |v|, so the smaller of that and the scaled bound stays a bound.
+double rescale_to(double reference_energy, Gas& gas, AcceptanceBound& bound) {
+  double sum2 = 0, v2_max = 0;
+  for (const Molecule& u : gas.m) {
+    const double v2 = norm2(u.v);
+    sum2 += v2, v2_max = std::max(v2_max, v2);
+  }
+  const double s = std::sqrt(reference_energy / (0.5 * sum2));
+  for (Molecule& u : gas.m)
+    for (double& c : u.v) c *= s;
+  bound.g_max = std::min(bound.g_max * s, 2.0 * s * std::sqrt(v2_max));
+  return reference_energy;
+}
+
+// Each molecule's displacement since burn-in, the integral of its velocity, for D.
+class Displacements {
+ public:
+  explicit Displacements(std::size_t molecules) : travelled_(molecules) {}
+  // The step's velocities, after its collisions and kicks, carry each molecule for dt.
+  void advance(const Gas& gas, double dt) {
+    for (std::size_t i = 0; i < travelled_.size(); ++i)
+      for (int a = 0; a < 3; ++a) travelled_[i][a] += gas.m[i].v[a] * dt;
+  }
+  double mean_square() const {
+    double sum = 0;
+    for (const Vec& r : travelled_) sum += norm2(r);
+    return sum / static_cast<double>(travelled_.size());
+  }
+
+ private:
+  std::vector<Vec> travelled_;
+};
+
+template <class Rule>
+DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
+  check(p);
+  const bool heated = p.heating != DsmcHeating::kNone;
   const auto start = std::chrono::steady_clock::now();
   const std::size_t N = static_cast<std::size_t>(p.particles);
   const double Ts = steady_temperature_estimate(p, rule);
@@ -352,7 +274,7 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
   std::vector<double> a2s, a3s, a4s, Ts_samples;
   VdfHistogram vdf;
   std::vector<Vec> kick_scratch(step_kicks ? N : 0);
-  std::vector<Vec> travelled(p.track_displacements ? N : 0);
+  Displacements displacements(p.track_displacements ? N : 0);
   const auto chunk = std::make_unique<CandidateChunk>();
 
   for (std::int64_t step = 1; step <= steps; ++step) {
@@ -373,28 +295,8 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
     if (step_kicks)
       apply_step_kicks(gas, p.kicks, sample_now ? kicks_before_sample : 1.0, noise_rng,
                        kick_scratch);
-    if (!heated && energy < 0.9 * reference_energy) {
-      // Homogeneous cooling: rescale to T0 (the collision rule is linear in velocities, so the
-      // scaled state is unchanged; only the clock speeds up). The energy is tracked
-      // incrementally between rescalings, but each rescaling starts from the gas's own energy:
-      // scaling by sqrt(E0 / tracked) multiplies any error of the tracked energy by
-      // E0 / tracked, about 1.1, every time, and over a few hundred rescalings the rounding of
-      // the running sum had grown into a runaway (T doubled, then NaN, at N = 1e5 after 280
-      // mean free times).
-      // The bound g_max must shrink with the gas: scaled with it alone it would only grow, as
-      // collisions slow the fastest pairs, and the acceptance would fall without limit. Any
-      // |v_i - v_j| <= 2 max |v|, so the smaller of that and the scaled bound stays a bound.
-      double sum2 = 0, v2_max = 0;
-      for (const Molecule& u : gas.m) {
-        const double v2 = norm2(u.v);
-        sum2 += v2, v2_max = std::max(v2_max, v2);
-      }
-      const double s = std::sqrt(reference_energy / (0.5 * sum2));
-      for (Molecule& u : gas.m)
-        for (double& c : u.v) c *= s;
-      bound.g_max = std::min(bound.g_max * s, 2.0 * s * std::sqrt(v2_max));
-      energy = reference_energy;
-    }
+    if (!heated && energy < 0.9 * reference_energy)
+      energy = rescale_to(reference_energy, gas, bound);
     if (sample_now) {
       // The VDF from the first sample after burn-in and every sixteenth after it: such a sample
       // draws three normals per molecule (add_to_vdf), which made one in four cost 8% of a run,
@@ -414,15 +316,11 @@ DsmcResult run_loop(const DsmcParams& p, const Rule& rule) {
         a2s.push_back(s.a2), a3s.push_back(s.a3), a4s.push_back(s.a4),
             Ts_samples.push_back(m.temperature());
     }
-    // The step's velocities, after its collisions and kicks, carry each molecule for dt.
     if (p.track_displacements && step > burn_steps) {
-      for (std::size_t i = 0; i < N; ++i)
-        for (int a = 0; a < 3; ++a) travelled[i][a] += gas.m[i].v[a] * dt;
+      displacements.advance(gas, dt);
       if (sample_now) {
-        double sum = 0;
-        for (const Vec& r : travelled) sum += norm2(r);
         out.msd_t.push_back(static_cast<double>(step - burn_steps) * dt);
-        out.msd.push_back(sum / static_cast<double>(N));
+        out.msd.push_back(displacements.mean_square());
       }
     }
   }
