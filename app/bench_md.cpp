@@ -44,6 +44,13 @@ int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
   const bool sweeps = sizes.back() >= static_cast<double>(md::Engine::kSweptStepsFrom);
   BenchTable sweep_table(
       {"phi", "N", "model", "threads", "swept/passes", "swept/passes_min", "swept/passes_max"});
+  // The cost a user meets: each N at the thread count `granular run` takes for it (one below
+  // kOneThreadBelow, else the most timed here), against the smallest N at its own.
+  BenchTable run_cost_table({"phi", "N", "model", "threads", "cost_vs_smallest_N",
+                             "cost_vs_smallest_N_min", "cost_vs_smallest_N_max"});
+  auto run_threads = [&](double n) {
+    return n < static_cast<double>(kOneThreadBelow) ? std::size_t{0} : thread_counts.size() - 1;
+  };
   for (double phi : {0.10, 0.40}) {
     // Every N, model and thread count of one phi takes its turn in each round, so the ratios
     // across N are interleaved too. The starts: 2000 steps (t = 1, a few collisions per
@@ -86,6 +93,12 @@ int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
           add_spread(t > 0, rates[index(s, m, 0)]);
           row.push_back(fmt_ratio(ratio_spread(rates[index(0, m, t)], own).median));
           table.add(row);
+          if (t == run_threads(sizes[s])) {
+            const RatioSpread c = ratio_spread(rates[index(0, m, run_threads(sizes[0]))], own);
+            run_cost_table.add({fmt::format("{:.2f}", phi), fmt::format("{:.0f}", sizes[s]),
+                                model_name(models[m]), std::to_string(thread_counts[t]),
+                                fmt_ratio(c.median), fmt_ratio(c.low), fmt_ratio(c.high)});
+          }
           if (sweeps && s == largest) {
             const RatioSpread r =
                 ratio_spread(own, rates[passes_from + m * thread_counts.size() + t]);
@@ -105,6 +118,12 @@ int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
     sweep_table.print();
     sweep_table.write_csv(dir + "/md_sweep.csv");
   }
+  fmt::print(
+      "cost per atom-step at the threads `granular run` takes (one below N = {}), against the "
+      "smallest N at its own:\n",
+      kOneThreadBelow);
+  run_cost_table.print();
+  run_cost_table.write_csv(dir + "/md_run_cost.csv");
   const double n_max = sizes.back();
   fmt::print(
       "peak memory at N = {:.0f} (full model with books, phi = 0.40, own process): {:.0f} "
@@ -114,7 +133,8 @@ int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
       "(atom_steps_per_s: the median over {} rounds, in each of which every configuration ran "
       "once; full/conservative, 2T/1T and cost_vs_smallest_N (time per atom-step relative to the "
       "smallest N): medians of the ratios within each round, with their extremes; full+books: "
-      "the friction's work booked, as with [observe] thermo_every)\n-> {}/md.csv{}\n",
+      "the friction's work booked, as with [observe] thermo_every)\n-> {}/md.csv, "
+      "md_run_cost.csv{}\n",
       repeats, dir, sweeps ? ", md_sweep.csv" : "");
   return 0;
 }

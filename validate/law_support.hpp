@@ -38,16 +38,17 @@ double binary_cooling_constant_at(const Ensemble& e, double T);
 // effective collision diameter (kinetic::barker_henderson_diameter) instead of the core's.
 double barker_henderson_contact_ratio(const Ensemble& e, double T);
 
-// The exact collision applies up to this packing fraction (Enskog's chi, uncorrelated binary
-// collisions); beyond it the binary laws are not checked.
-inline constexpr double kBinaryPhiMax = 0.15;
+// The packing fraction up to which the kinetic theories apply (uncorrelated binary collisions,
+// Enskog's chi): the exact collision's k and D, the DSMC comparisons and a2's independence of
+// xi are checked only there.
+inline constexpr double kKineticTheoryPhiMax = 0.15;
 
 // A free-cooling ensemble's temperature at the middle of its k fit's window, sqrt(T0 * 0.1 T0),
 // where the exact collision's k is taken.
 double cooling_fit_mid_temperature(const Ensemble& e);
 
-// The exact collision's k of each free-cooling ensemble with friction at phi <= kBinaryPhiMax, at
-// cooling_fit_mid_temperature.
+// The exact collision's k of each free-cooling ensemble with friction at phi <=
+// kKineticTheoryPhiMax, at cooling_fit_mid_temperature.
 using BinaryCoolingConstants = std::map<const Ensemble*, double>;
 
 // A prediction of the reduced model from the fitted k, with the error that k's own error gives

@@ -194,18 +194,18 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
   std::vector<Heated> heated;
   for (const Ensemble& e : ensembles)
     if (e.heated() && e.xi() > 0) heated.push_back({&e, steady_state(e)});
-  // The exact collision's k and D take about a second each (an ODE for every impact parameter
-  // inside a double integral), most of a validation's time: they run as jobs on every thread,
-  // each writing only its own slot.
+  // The exact collision's k and D take about half a second each (an ODE for every impact
+  // parameter inside a double integral), most of a validation's time: they run as jobs on every
+  // thread, each writing only its own slot.
   BinaryCoolingConstants binary_k;
   std::vector<std::function<void()>> jobs;
   for (const Ensemble& e : ensembles)
-    if (!e.heated() && e.mu() > 0 && e.phi() <= kBinaryPhiMax) binary_k[&e] = 0;
+    if (!e.heated() && e.mu() > 0 && e.phi() <= kKineticTheoryPhiMax) binary_k[&e] = 0;
   for (auto& [e, k] : binary_k)
     jobs.push_back(
         [e, &k] { k = binary_cooling_constant_at(*e, cooling_fit_mid_temperature(*e)); });
   for (Heated& h : heated) {
-    if (h.e->phi() > kBinaryPhiMax) continue;
+    if (h.e->phi() > kKineticTheoryPhiMax) continue;
     if (h.s.has_msd) jobs.push_back([&h] { h.D_binary = binary_self_diffusion_at(*h.e, h.s.T); });
     if (h.e->mu() > 0)
       jobs.push_back([&h] { h.k_binary = binary_cooling_constant_at(*h.e, h.s.T); });

@@ -98,7 +98,8 @@ void add_steady_state_laws(const std::vector<Heated>& heated, const CoolingRefer
 void add_dsmc_laws(const std::vector<Heated>& heated, const LawOptions& options,
                    std::vector<LawResult>& out) {
   for (const Heated& h : heated) {
-    if (h.e->phi() > 0.15 || !h.s.has_sonine || h.e->mu() <= 0 || h.e->mu() >= 1) continue;
+    if (h.e->phi() > kKineticTheoryPhiMax || !h.s.has_sonine || h.e->mu() <= 0 || h.e->mu() >= 1)
+      continue;
     kinetic::DsmcParams p;
     p.particles = options.dsmc_particles;
     p.restitution = std::sqrt(1 - h.e->mu());

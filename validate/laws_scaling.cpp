@@ -150,7 +150,7 @@ void add_xi_scaling_laws(const std::vector<Heated>& heated, const CoolingReferen
       add_exponent_against_theory("diffusion_scaling_vs_binary", group, "D", lxd, sD, fD, lD_binary,
                                   kBinaryScalingAllowance, "D", out);
     }
-    if (a2s.size() >= 2 && list.front()->e->phi() <= 0.15) {
+    if (a2s.size() >= 2 && list.front()->e->phi() <= kKineticTheoryPhiMax) {
       double wsum = 0, mean = 0, chi2 = 0;
       for (std::size_t i = 0; i < a2s.size(); ++i)
         wsum += 1 / (a2e[i] * a2e[i]), mean += a2s[i] / (a2e[i] * a2e[i]);
