@@ -21,9 +21,9 @@ constexpr double kMeasurableCrossoverDrop = 0.27;
 constexpr double kBinaryScalingAllowance = 0.03;
 // The T_s exponent from the exact collision depends on how its k changes with T, and so on the
 // contact value's convention: chi at the Barker-Henderson diameter, which falls with T, gives
-// 1.352 over the quick campaign's T_s, chi at the fixed core diameter R1 1.345. MD: 1.355 +-
-// 0.003 (the quick scenes, ten seeds) and 1.349 +- 0.003 (medium). The allowance is that
-// convention's spread, 0.007, rounded up.
+// 1.351 over the quick campaign's T_s (1.350 over the medium's), chi at the fixed core diameter
+// R1 1.345 (1.344). MD: 1.355 +- 0.003 (the quick scenes, ten seeds) and 1.349 +- 0.003
+// (medium). The allowance is that convention's spread, 0.007, rounded up.
 constexpr double kBinaryTemperatureScalingAllowance = 0.01;
 
 // The law `law`: an MD exponent `md` (ln `what` against ln xi at `lx`, weighted by `sigma`) minus
