@@ -54,6 +54,15 @@ expect_exit 2 "an unknown option is rejected" -- "$granular" run scene.toml --th
 expect_exit 2 "a benchmark's particle number is checked" -- "$granular" bench md --sizes 4000,0 -o bad_bench
 check "the message names option, value and range" grep -q -- "--sizes = '4000,0': 0 is not a particle number (whole numbers from 100 to 1e8)" err.txt
 check "nothing is created for a rejected benchmark" test ! -e bad_bench
+# bench md on two small sizes writes both tables; below the one-thread bound `granular run` takes
+# one thread at every N, so the cost at its threads must be md.csv's one-thread cost, row for row
+# (2 densities x 2 sizes x 3 models).
+expect_exit 0 "bench md runs on small sizes" -- "$granular" bench md --sizes 600,1200 --repeats 1 -o bench_md
+check "bench md writes md.csv and md_run_cost.csv" test -s bench_md/md.csv -a -s bench_md/md_run_cost.csv
+check "below the bound the cost at run's threads is the one-thread cost" \
+  awk -F, 'NR == FNR { if (FNR > 1 && $4 == 1) cost[$1 FS $2 FS $3] = $NF; next }
+           FNR > 1 { rows++; if ($4 != 1 || cost[$1 FS $2 FS $3] != $5) bad++ }
+           END { exit !(rows == 12 && bad == 0) }' bench_md/md.csv bench_md/md_run_cost.csv
 # An output path that cannot be created (as root, permissions do not stop us: a path through a
 # regular file does): exit 4, a message naming the path, nothing else written.
 echo data > plain_file
