@@ -26,6 +26,10 @@ constexpr double kBinaryScalingAllowance = 0.03;
 // (medium). The allowance is that convention's spread, 0.007, rounded up.
 constexpr double kBinaryTemperatureScalingAllowance = 0.01;
 
+bool all_finite(const std::vector<double>& values) {
+  return std::all_of(values.begin(), values.end(), [](double v) { return std::isfinite(v); });
+}
+
 // The law `law`: an MD exponent `md` (ln `what` against ln xi at `lx`, weighted by `sigma`) minus
 // the one the exact collision's `theory` values at the same points give, with the same weights.
 // None where the theory has no finite value somewhere (no friction for k, say).
@@ -33,7 +37,7 @@ void add_exponent_against_theory(const char* law, const std::string& group, cons
                                  const std::vector<double>& lx, const std::vector<double>& sigma,
                                  const LineFit& md, const std::vector<double>& theory,
                                  double allowance, const char* from, std::vector<LawResult>& out) {
-  if (!std::all_of(theory.begin(), theory.end(), [](double v) { return std::isfinite(v); })) return;
+  if (!all_finite(theory)) return;
   const double predicted = fit_line(lx, theory, sigma).slope;
   out.push_back(judge(law, group, md.slope - predicted, md.slope_error, 0.0, allowance,
                       fmt::format("slope of ln {} against ln xi, MD {:.4g} against {:.4g} from "
@@ -79,14 +83,13 @@ void add_xi_scaling_laws(const std::vector<Heated>& heated, const CoolingReferen
     // and T_s = (xi^2 / k(T_s))^(2/3) then rises a little faster. Its exponent at the measured
     // T_s, with the same weights; judged with the effective diameter's chi, which alone lets the
     // collision rate's contact value change with T.
-    const bool finite =
-        std::all_of(lT_binary.begin(), lT_binary.end(), [](double v) { return std::isfinite(v); });
     const std::string from =
-        finite ? fmt::format(
-                     "k with chi_CS at the Barker-Henderson diameter (with chi at sigma "
-                     "= R1: {:.4g})",
-                     fit_line(lx, lT_binary, sT).slope)
-               : std::string("k");
+        all_finite(lT_binary)
+            ? fmt::format(
+                  "k with chi_CS at the Barker-Henderson diameter (with chi at sigma "
+                  "= R1: {:.4g})",
+                  fit_line(lx, lT_binary, sT).slope)
+            : std::string("k");
     add_exponent_against_theory("steady_temperature_scaling_vs_binary", group, "T_s", lx, sT, fT,
                                 lT_binary_bh, kBinaryTemperatureScalingAllowance, from.c_str(),
                                 out);
