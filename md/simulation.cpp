@@ -17,9 +17,9 @@ namespace granular::md {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-// Format 3: the kicks are ARS-4x32-7 (format 2 resumed Philox kicks), and the friction parts,
-// zero between steps, are no longer stored.
-constexpr char kCheckpointMagic[8] = {'G', 'R', 'N', 'C', 'K', 'P', 'T', '3'};
+// Format 4: the list's skin and first step are stored (an adaptive skin changes between builds).
+// Format 3 had ARS-4x32-7 kicks (format 2 resumed Philox kicks) and no friction parts.
+constexpr char kCheckpointMagic[8] = {'G', 'R', 'N', 'C', 'K', 'P', 'T', '4'};
 // Without [run] checkpoint_every, a checkpoint is still written every few minutes of wall time.
 constexpr double kWallCheckpointSeconds = 300.0;
 
@@ -91,6 +91,8 @@ void Simulation::write_checkpoint() const {
   write_doubles(out, saved.list_x);
   write_doubles(out, saved.list_y);
   write_doubles(out, saved.list_z);
+  write_pod(out, saved.list_skin);
+  write_pod(out, saved.list_first_step);
   for (const auto& o : observers_) o->save(out);
   // Outputs first, then the checkpoint: both describe the same step once the rename lands.
   write_outputs();
@@ -136,6 +138,8 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   read_doubles(in, saved.list_x);
   read_doubles(in, saved.list_y);
   read_doubles(in, saved.list_z);
+  read_pod(in, saved.list_skin);
+  read_pod(in, saved.list_first_step);
   const Box box(scene.box_length());
   sim.engine_ = Engine::restore(std::move(saved), box, physics_of(scene));
   sim.observers_ = make_observers(scene, *sim.engine_, sim.run_dir_);

@@ -45,7 +45,7 @@ std::unique_ptr<PairForce> make_pair_force(const Physics& physics) {
 Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first_step)
     : Engine(NoSetup{}, std::move(particles), box, physics) {
   step_ = first_step;
-  rebuild_list();
+  rebuild_list(step_);
   zero_forces(particles_, 0, particles_.size());
   compute_forces();
   if (particles_.has_friction_forces()) {
@@ -78,7 +78,9 @@ Engine::Saved Engine::save() const {
           random_draws(),
           list_.reference_x(),
           list_.reference_y(),
-          list_.reference_z()};
+          list_.reference_z(),
+          list_.skin(),
+          list_first_step_};
 }
 
 std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
@@ -88,16 +90,24 @@ std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
   e->friction_work_ = saved.friction_work_total;
   e->pending_friction_work_ = saved.pending_friction_work;
   if (e->heating_) e->heating_->set_draws(saved.random_draws);
+  e->list_.set_skin(saved.list_skin);
+  e->list_first_step_ = saved.list_first_step;
   e->list_.restore(e->particles_, box, std::move(saved.list_x), std::move(saved.list_y),
                    std::move(saved.list_z));
+  if (physics.adaptive_skin) e->list_census_ = census_of(e->list_, box, physics.shell.R2);
   // Zero between steps (Particles), whatever a saved state carries: their work is booked in its
   // pending_friction_work already.
   zero_friction_parts(e->particles_, 0, e->particles_.size());
   return e;
 }
 
-void Engine::rebuild_list() {
+void Engine::rebuild_list(std::int64_t first_step) {
+  if (physics_.adaptive_skin && list_census_.rows > 0)  // not at the first build: no life yet
+    list_.set_skin(next_skin(list_.skin(), list_census_, first_step - list_first_step_,
+                             largest_skin(box_, physics_.shell.R2)));
   list_.rebuild(particles_, box_);
+  list_first_step_ = first_step;
+  if (physics_.adaptive_skin) list_census_ = census_of(list_, box_, physics_.shell.R2);
   travelled_ = 0.0;
 }
 
@@ -138,7 +148,7 @@ void Engine::advance_fusing_kicks(std::int64_t n) {
   } else {
     bool rebuild = kick_and_drift<1>(particles_, half, list_, box_, dt, travelled_);
     for (std::int64_t k = 1;; ++k) {
-      if (rebuild) rebuild_list();
+      if (rebuild) rebuild_list(step_ + 1);
       ++step_;
       compute_forces();
       if (k == n) break;
@@ -159,7 +169,7 @@ void Engine::advance() {
   const bool rebuild =
       kick_and_drift(particles_, half, list_, box_, dt, travelled_, mean_to_remove_);
   mean_to_remove_.reset();
-  if (rebuild) rebuild_list();
+  if (rebuild) rebuild_list(step_ + 1);
   ++step_;
   compute_forces();
   const double step_travel = travelled_ - before;

@@ -18,6 +18,7 @@
 #include "neighbor_list.hpp"
 #include "pair_forces.hpp"
 #include "particles.hpp"
+#include "skin_choice.hpp"
 
 namespace granular::md {
 
@@ -33,7 +34,10 @@ struct Physics {
   std::optional<double> mu;  // friction on if set
   std::optional<double> xi;  // heating on if set
   double dt = 0.0005;
-  double skin = 0.15;
+  double skin = 0.15;  // the first list's, and every list's unless adaptive_skin
+  // Each rebuild chooses the next list's skin from how the last one lived (skin_choice.hpp). The
+  // forces are those of any skin; the bits are not (the pairs are summed in another order).
+  bool adaptive_skin = false;
   std::uint64_t seed = 1;
   // Whether friction_work() is booked: it needs the friction part of each force kept apart and
   // two more sums per step, 3% to 10% of a frictional step at N = 32000 and about 20% at N =
@@ -112,6 +116,8 @@ class Engine {
     double pending_friction_work = 0;  // of the next step's first half-kick, booked ahead
     std::uint64_t random_draws = 0;
     std::vector<double> list_x, list_y, list_z;
+    double list_skin = 0;
+    std::int64_t list_first_step = 0;  // the first step whose forces the list computed
   };
   Saved save() const;
   static std::unique_ptr<Engine> restore(Saved saved, Box box, Physics physics);
@@ -137,6 +143,9 @@ class Engine {
   // by the step before it (swept_step.cpp); infinite where unknown, as at each run_steps call.
   double next_speed_bound_ = std::numeric_limits<double>::infinity();
   SweptSteps sweeping_ = SweptSteps::kBySize;
+  // The list's first step (the first whose forces it computed), and with adaptive_skin its census.
+  std::int64_t list_first_step_ = 0;
+  ListCensus list_census_;
   std::int64_t swept_steps_ = 0;
 
   template <bool kFriction>
@@ -160,7 +169,9 @@ class Engine {
   // The bound's pass after a heated step that was not swept: the largest |v + h f|, plus |mean|;
   // none where the step's own travel, `step_travel`, would already bring the next to the trigger.
   void find_speed_bound(const std::array<double, 3>& mean, double step_travel);
-  void rebuild_list();
+  // A new list for the forces of step `first_step` onwards, with adaptive_skin of the skin that
+  // the last list's life and census choose.
+  void rebuild_list(std::int64_t first_step);
   void compute_forces(SweepHooks* hooks = nullptr);  // into zeroed forces, unless hooked
   void book_friction_work(const std::array<double, 5>& sums,
                           const std::array<double, 3>& mean_removed);

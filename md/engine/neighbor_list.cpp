@@ -13,7 +13,14 @@
 namespace granular::md {
 
 NeighborList::NeighborList(double interaction_range, double skin)
-    : skin_(skin), list_range_(interaction_range + skin) {}
+    : interaction_range_(interaction_range), skin_(skin), list_range_(interaction_range + skin) {}
+
+void NeighborList::set_skin(double skin) {
+  if (skin == skin_) return;
+  skin_ = skin;
+  list_range_ = interaction_range_ + skin;
+  last_block_.clear();  // the blocks' sizes at the last fill no longer fit: sample them again
+}
 
 void NeighborList::bin(const Particles& p, const Box& box) {
   const std::size_t n = p.size();

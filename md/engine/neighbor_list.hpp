@@ -32,6 +32,10 @@ class NeighborList {
   // Squared displacement beyond which a rebuild is due ((skin/2)^2); the engine fuses this test
   // into its drift loop and calls rebuild() itself.
   double trigger_distance2() const { return 0.25 * skin_ * skin_; }
+  double skin() const { return skin_; }
+  // The skin of the next build (rebuild, build_in_place or restore), which must follow at once:
+  // the trigger distance changes with it (skin_choice.hpp chooses one).
+  void set_skin(double skin);
   double reference(int axis, std::size_t i) const {
     return axis == 0 ? x0_[i] : axis == 1 ? y0_[i] : z0_[i];
   }
@@ -84,6 +88,7 @@ class NeighborList {
   struct ScanState;
   void find_candidate_runs(std::uint32_t cell, bool identity, ScanState& s) const;
 
+  double interaction_range_;
   double skin_;
   double list_range_;
   // Neighbours of i at [offset_[i], offset_[i+1]) of one allocation of capacity_ entries, of

@@ -107,10 +107,10 @@ expect_exit 2 "rerunning an unfinished run points to --resume" -- "$granular" ru
 check "the hint names --resume" grep -q -- "--resume killed" err.txt
 # A checkpoint of an earlier format (its eighth byte) is refused, named, and left as it was.
 cp -r killed old_format
-printf '2' | dd of=old_format/checkpoint.bin bs=1 seek=7 conv=notrunc status=none
+printf '3' | dd of=old_format/checkpoint.bin bs=1 seek=7 conv=notrunc status=none
 cp old_format/checkpoint.bin old_checkpoint.bin
 expect_exit 4 "a checkpoint of an earlier format is refused" -- "$granular" run --resume old_format
-check "the refusal names the format" grep -q "checkpoint of format 2; this build reads format 3" err.txt
+check "the refusal names the format" grep -q "checkpoint of format 3; this build reads format 4" err.txt
 check "the refused checkpoint is untouched" cmp -s old_format/checkpoint.bin old_checkpoint.bin
 expect_exit 0 "the killed run resumes" -- "$granular" run --resume killed --threads 1
 for f in thermo.csv sonine.csv msd.csv; do

@@ -247,19 +247,22 @@ TEST(Reproducibility, SweptStepsGiveTheBitsOfSeparatePasses) {
   const md::Particles start = md::relaxed_lattice(6000, box, 1.0, 5, md::Physics{}, 100);
   using Sweeping = md::Engine::SweptSteps;
   // Conservative; frictional free cooling, unbooked (swept like the conservative model); heated;
-  // heated with friction; and with the friction's books.
-  for (const int model : {0, 4, 1, 2, 3}) {
+  // heated with friction; with the friction's books; and the first and the last with an adaptive
+  // skin (models 5 and 6), whose choice must see the same list lives on both paths.
+  for (const int variant : {0, 4, 1, 2, 3, 5, 6}) {
+    const int model = variant == 5 ? 0 : variant == 6 ? 3 : variant;
     md::Physics physics;
     if (model >= 1 && model <= 3) physics.xi = 0.4;
     if (model >= 2) physics.mu = 0.1;
     physics.book_friction_work = model == 3;
+    physics.adaptive_skin = variant >= 5;
     for (const int threads : {1, 2, 3}) {
       omp_set_num_threads(threads);
       md::Engine swept(start, box, physics), passes(start, box, physics);
       swept.set_swept_steps(Sweeping::kAlways);
       passes.set_swept_steps(Sweeping::kNever);
       for (int call = 0; call < 6; ++call) swept.run_steps(40), passes.run_steps(40);
-      const std::string what = fmt::format("model {}, {} threads", model, threads);
+      const std::string what = fmt::format("variant {}, {} threads", variant, threads);
       ASSERT_GT(swept.neighbor_list().builds(), 3) << what;
       EXPECT_EQ(passes.swept_steps(), 0) << what;
       // Unheated, every step is swept; heated, all but the first of each call and those near a
@@ -270,6 +273,10 @@ TEST(Reproducibility, SweptStepsGiveTheBitsOfSeparatePasses) {
         EXPECT_GT(swept.swept_steps(), 180) << what;
       }
       EXPECT_TRUE(same_bits(swept.particles(), passes.particles())) << what;
+      EXPECT_EQ(swept.neighbor_list().skin(), passes.neighbor_list().skin()) << what;
+      if (physics.adaptive_skin) {
+        EXPECT_NE(swept.neighbor_list().skin(), physics.skin) << what << ": the skin never moved";
+      }
       EXPECT_EQ(swept.particles().fx, passes.particles().fx) << what;
       EXPECT_EQ(swept.heating_work(), passes.heating_work()) << what;
       if (model == 3) {

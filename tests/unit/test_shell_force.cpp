@@ -133,17 +133,22 @@ TEST(PairKernel, MatchesTheReferenceAcrossFacesEdgesAndCorners) {
   expect_kernel_matches_reference(p, box, 0.1);
 }
 
-// The engine wraps positions only at its list builds, so between builds a particle near a face
-// lies up to half the skin (plus a step) outside [0, L). Its forces must still be the
-// minimum-image forces of the wrapped positions, and its unwrapped path x + ix L continuous
-// across the builds that wrap it. A gas at T = 4 crosses the faces often.
-TEST(PairKernel, MatchesTheReferenceWhilePositionsLieOutsideTheBox) {
-  const md::Box box(9.0);
-  md::Physics physics;
-  md::Engine engine(fixtures::random_gas(300, box, 1.01, 4.0, 5), box, physics);
-  // A step moves a particle by less than 0.05 (|v| < 100; the random gas starts with the shells
-  // compressed), where a wrap booked wrongly would show a jump of L = 9.
-  const double step_move = 0.05, slack = 0.5 * physics.skin + step_move;
+namespace {
+
+// What a run checked in expect_forces_of_reference_while_running.
+struct RunChecks {
+  int compared = 0;           // states whose forces were compared
+  int builds_crossed = 0;     // steps that built a list
+  std::vector<double> skins;  // the skins the lists had, each once
+};
+
+// Steps `engine` (mu = 0) and every 100th step, where some particle lies outside the box,
+// compares its forces with the reference's on the wrapped positions; every step, each particle's
+// unwrapped path must move less than `step_move`.
+RunChecks expect_forces_of_reference_while_running(md::Engine& engine, int steps,
+                                                   double step_move) {
+  const md::Box& box = engine.box();
+  const md::Physics& physics = engine.physics();
   auto unwrapped = [&box](const md::Particles& p) {  // by tag: a build re-sorts the particles
     std::vector<double> u(3 * p.size());
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -154,23 +159,26 @@ TEST(PairKernel, MatchesTheReferenceWhilePositionsLieOutsideTheBox) {
     }
     return u;
   };
-  int compared = 0, builds_crossed = 0;
+  RunChecks checks;
   std::vector<double> before = unwrapped(engine.particles());
-  for (int step = 0; step < 3000; ++step) {
+  for (int step = 0; step < steps; ++step) {
     const std::int64_t builds = engine.neighbor_list().builds();
     engine.step();
     const md::Particles& p = engine.particles();
     const std::vector<double> after = unwrapped(p);
     for (std::size_t k = 0; k < after.size(); ++k)
-      ASSERT_LT(std::abs(after[k] - before[k]), step_move)
-          << "step " << step << ", coordinate " << k;
+      EXPECT_LT(std::abs(after[k] - before[k]), step_move) << "step " << step << ", coord " << k;
     before = after;
-    builds_crossed += engine.neighbor_list().builds() > builds;
+    checks.builds_crossed += engine.neighbor_list().builds() > builds;
+    const double skin = engine.neighbor_list().skin();
+    if (std::find(checks.skins.begin(), checks.skins.end(), skin) == checks.skins.end())
+      checks.skins.push_back(skin);
+    const double slack = 0.5 * skin + step_move;
     std::size_t outside = 0;
     for (std::size_t i = 0; i < p.size(); ++i)
       for (double c : {p.x[i], p.y[i], p.z[i]}) {
-        ASSERT_GT(c, -slack);
-        ASSERT_LT(c, box.L + slack);
+        EXPECT_GT(c, -slack);
+        EXPECT_LT(c, box.L + slack);
         outside += c < 0 || c >= box.L;
       }
     if (outside == 0 || step % 100 != 0) continue;
@@ -182,14 +190,44 @@ TEST(PairKernel, MatchesTheReferenceWhilePositionsLieOutsideTheBox) {
     for (std::size_t i = 0; i < p.size(); ++i) {
       const double scale =
           1.0 + std::abs(ref[3 * i]) + std::abs(ref[3 * i + 1]) + std::abs(ref[3 * i + 2]);
-      ASSERT_NEAR(p.fx[i], ref[3 * i], 1e-11 * scale) << "step " << step;
-      ASSERT_NEAR(p.fy[i], ref[3 * i + 1], 1e-11 * scale) << "step " << step;
-      ASSERT_NEAR(p.fz[i], ref[3 * i + 2], 1e-11 * scale) << "step " << step;
+      EXPECT_NEAR(p.fx[i], ref[3 * i], 1e-11 * scale) << "step " << step;
+      EXPECT_NEAR(p.fy[i], ref[3 * i + 1], 1e-11 * scale) << "step " << step;
+      EXPECT_NEAR(p.fz[i], ref[3 * i + 2], 1e-11 * scale) << "step " << step;
     }
-    ++compared;
+    ++checks.compared;
   }
-  EXPECT_GE(compared, 10) << "too few states with particles outside the box";
-  EXPECT_GE(builds_crossed, 10) << "too few builds to test the wrap";
+  return checks;
+}
+
+}  // namespace
+
+// The engine wraps positions only at its list builds, so between builds a particle near a face
+// lies up to half the skin (plus a step) outside [0, L). Its forces must still be the
+// minimum-image forces of the wrapped positions, and its unwrapped path x + ix L continuous
+// across the builds that wrap it. A gas at T = 4 crosses the faces often. A step moves a
+// particle by less than 0.05 (|v| < 100; the random gas starts with the shells compressed),
+// where a wrap booked wrongly would show a jump of L = 9.
+TEST(PairKernel, MatchesTheReferenceWhilePositionsLieOutsideTheBox) {
+  const md::Box box(9.0);
+  md::Engine engine(fixtures::random_gas(300, box, 1.01, 4.0, 5), box, md::Physics{});
+  const RunChecks checks = expect_forces_of_reference_while_running(engine, 3000, 0.05);
+  EXPECT_GE(checks.compared, 10) << "too few states with particles outside the box";
+  EXPECT_GE(checks.builds_crossed, 10) << "too few builds to test the wrap";
+}
+
+// An adaptive skin changes the list's range from one build to the next (skin_choice.hpp): each
+// list must still hold every pair within R2 until the next build, and the wrap must follow the
+// trigger of the skin in force. The hot gas cools as its compressed shells relax, so the skin
+// moves over the run.
+TEST(PairKernel, AdaptiveListsKeepTheReferenceForces) {
+  const md::Box box(9.0);
+  md::Physics physics;
+  physics.adaptive_skin = true;
+  md::Engine engine(fixtures::random_gas(300, box, 1.01, 4.0, 5), box, physics);
+  const RunChecks checks = expect_forces_of_reference_while_running(engine, 3000, 0.05);
+  EXPECT_GE(checks.compared, 10) << "too few states with particles outside the box";
+  EXPECT_GE(checks.builds_crossed, 10) << "too few builds";
+  EXPECT_GE(checks.skins.size(), 4u) << "the skin hardly moved: nothing was tested";
 }
 
 TEST(PairKernel, FrictionObeysNewtonsThirdLaw) {
