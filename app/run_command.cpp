@@ -68,6 +68,8 @@ void print_summary_table(const md::Simulation& sim, const md::RunOutcome& outcom
     fmt::print("{:<28}{:.4g}\n", "W_friction per particle", e.friction_work());
   fmt::print("{:<28}{:.4g}\n", "W_heating per particle", e.heating_work());
   fmt::print("{:<28}{}\n", "neighbour-list builds", e.neighbor_list().builds());
+  fmt::print("{:<28}{:.3g}{}\n", "neighbour-list skin", e.neighbor_list().skin(),
+             e.physics().adaptive_skin ? " (adaptive: the last list's)" : "");
   fmt::print("{:<28}{:.1f} s (+{:.1f} s relaxation)\n", "wall time", outcome.wall_seconds,
              sim.relax_wall_seconds());
   fmt::print("{:<28}{:.3g}\n", "atom-steps per second",

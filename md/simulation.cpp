@@ -47,6 +47,7 @@ Physics physics_of(const scene::Scene& s) {
   if (s.heating) ph.xi = s.heating->xi;
   ph.dt = s.run.dt;
   ph.skin = s.run.skin;
+  ph.adaptive_skin = s.run.adaptive_skin;
   ph.seed = s.system.seed;
   ph.book_friction_work = s.observe.thermo_every.has_value();  // thermo.csv's W_friction
   return ph;
@@ -236,6 +237,8 @@ void write_summary(const Simulation& sim, const scene::Scene& scene, const std::
   j["operations"] = e.operations();
   j["random_draws"] = e.random_draws();
   j["neighbor_list_builds"] = e.neighbor_list().builds();
+  j["neighbor_list_skin"] = {{"adaptive", e.physics().adaptive_skin},
+                             {"last", e.neighbor_list().skin()}};
   j["relax_wall_seconds"] = sim.relax_wall_seconds();
   j["wall_seconds"] = outcome.wall_seconds;
   j["atom_steps_per_second"] =

@@ -48,7 +48,8 @@ struct InitSpec {
 struct RunSpec {
   double dt = 0.0005;                      // velocity-Verlet step
   double time = 100.0;                     // simulated time after t = 0
-  double skin = 0.15;                      // Verlet-list skin beyond R2
+  double skin = 0.15;                      // Verlet-list skin beyond R2 (the first list's)
+  bool adaptive_skin = true;               // skin = "auto": each rebuild chooses the next
   std::optional<double> checkpoint_every;  // simulated time between checkpoints; absent: none
 };
 

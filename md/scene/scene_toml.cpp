@@ -51,7 +51,9 @@ void read_run(TableReader& r, RunSpec& run) {
   auto time = r.real("time", positive());
   if (!time) r.fail("time", "is required: the simulated time after t = 0, > 0");
   run.time = *time;
-  run.skin = r.real("skin", between(0, 2, true, false), run.skin);
+  const auto skin = r.real_or_word("skin", between(0, 2, true, false), "auto");
+  if (skin.number) run.skin = *skin.number, run.adaptive_skin = false;
+  if (skin.word) run.adaptive_skin = true;
   run.checkpoint_every = r.real("checkpoint_every", positive());
   if (run.dt > run.time)
     r.fail("dt", fmt::format("= {:g}: must not exceed [run] time = {:g}", run.dt, run.time));

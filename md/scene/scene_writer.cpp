@@ -36,7 +36,7 @@ std::string to_toml(const Scene& s) {
                      real(s.init.relax_time));
   if (s.init.from) out += fmt::format("from = {}\n", quoted(*s.init.from));
   out += fmt::format("\n[run]\ndt = {}\ntime = {}\nskin = {}\n", real(s.run.dt), real(s.run.time),
-                     real(s.run.skin));
+                     s.run.adaptive_skin ? quoted("auto") : real(s.run.skin));
   if (s.run.checkpoint_every)
     out += fmt::format("checkpoint_every = {}\n", real(*s.run.checkpoint_every));
   const ObserveSpec& o = s.observe;

@@ -72,6 +72,18 @@ double TableReader::real(const std::string& key, Range range, double fallback) {
   return real(key, range).value_or(fallback);
 }
 
+TableReader::NumberOrWord TableReader::real_or_word(const std::string& key, Range range,
+                                                    const std::string& word) {
+  const toml::node* node = lookup(key);
+  if (!node) return {};
+  if (node->is_string() && *node->value<std::string>() == word) return {std::nullopt, true};
+  std::optional<double> v;
+  if (node->is_floating_point() || node->is_integer()) v = node->value<double>();
+  if (!v || !range.contains(*v))
+    fail(key, fmt::format("= {}: must be {} or \"{}\"", render(*node), range.describe(), word));
+  return {v, false};
+}
+
 std::optional<std::int64_t> TableReader::integer(const std::string& key, Range range) {
   const toml::node* node = lookup(key);
   if (!node) return std::nullopt;

@@ -41,6 +41,12 @@ class TableReader {
 
   std::optional<double> real(const std::string& key, Range range);
   double real(const std::string& key, Range range, double fallback);
+  // A number in `range` or the string `word` itself; neither where the key is absent.
+  struct NumberOrWord {
+    std::optional<double> number;
+    bool word = false;
+  };
+  NumberOrWord real_or_word(const std::string& key, Range range, const std::string& word);
   std::optional<std::int64_t> integer(const std::string& key, Range range);
   std::int64_t integer(const std::string& key, Range range, std::int64_t fallback);
   std::optional<std::string> string(const std::string& key);

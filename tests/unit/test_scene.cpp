@@ -59,6 +59,23 @@ TEST(Scene, DefaultsAreWrittenIntoTheResolvedScene) {
   EXPECT_NE(resolved.find("V0 = 10.0"), std::string::npos);
 }
 
+TEST(Scene, TheSkinIsAdaptiveUnlessANumberIsNamed) {
+  const Scene by_default = parse_scene(kMinimal, "x");
+  EXPECT_TRUE(by_default.run.adaptive_skin);
+  EXPECT_DOUBLE_EQ(by_default.run.skin, 0.15);  // the first list's
+  const std::string resolved = to_toml(by_default);
+  EXPECT_NE(resolved.find("auto", resolved.find("skin = ")), std::string::npos) << resolved;
+  EXPECT_TRUE(parse_scene(resolved, "resolved").run.adaptive_skin);
+  const Scene named_auto = parse_scene(with("skin = \"auto\"\n"), "x");
+  EXPECT_TRUE(named_auto.run.adaptive_skin);
+  const Scene fixed = parse_scene(with("skin = 0.08\n"), "x");
+  EXPECT_FALSE(fixed.run.adaptive_skin);
+  EXPECT_DOUBLE_EQ(fixed.run.skin, 0.08);
+  const Scene again = parse_scene(to_toml(fixed), "resolved");  // the fixed skin survives
+  EXPECT_FALSE(again.run.adaptive_skin);
+  EXPECT_DOUBLE_EQ(again.run.skin, 0.08);
+}
+
 struct BadScene {
   const char* label;
   std::string text;
@@ -84,6 +101,10 @@ INSTANTIATE_TEST_SUITE_P(
     Table, MalformedScene,
     ::testing::Values(
         BadScene{"not toml", "version = = 1", {"bad.toml:1", "not valid TOML"}},
+        BadScene{"skin neither number nor auto",
+                 with("skin = \"fast\"\n"),
+                 {"[run] skin = \"fast\"", "(0, 2]", "\"auto\""}},
+        BadScene{"skin out of range", with("skin = 3.0\n"), {"[run] skin = 3", "(0, 2]", "auto"}},
         BadScene{"no version", "[system]\nparticles = 5\n", {"version", "required"}},
         BadScene{"unknown version",
                  replace(kMinimal, "version = 1", "version = 7"),
