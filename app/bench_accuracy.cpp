@@ -149,6 +149,8 @@ void accuracy_against_dt(const md::Particles& dense, const md::Box& dense_box,
       "(phi = 0.10)'");
 }
 
+// The fixed skins against 0.15, and the adaptive skin (skin_choice.hpp) that `granular run`
+// takes by default, from a first list of 0.15, with its builds' cost inside the timing.
 void skin_against_speed(const md::Particles& dense, const md::Box& box, const std::string& dir) {
   BenchTable skins({"skin", "atom_steps_per_s_phi040", "relative_to_0.15", "relative_to_0.15_min",
                     "relative_to_0.15_max"});
@@ -156,12 +158,14 @@ void skin_against_speed(const md::Particles& dense, const md::Box& box, const st
   std::vector<TimedRun> runs;
   for (double s : skin_values)
     runs.push_back({&dense, &box, model_physics(Model::kFull, 0.0005, s), 2, 2000});
+  runs.push_back(runs[2]);
+  runs.back().physics.adaptive_skin = true;
   const auto rates = interleaved_rates(runs, 5);
-  for (std::size_t i = 0; i < skin_values.size(); ++i) {
+  for (std::size_t i = 0; i < runs.size(); ++i) {
     const RatioSpread r = ratio_spread(rates[i], rates[2]);
-    skins.add({fmt::format("{}", skin_values[i]), fmt::format("{:.3g}", median(rates[i])),
-               fmt::format("{:.3f}", r.median), fmt::format("{:.3f}", r.low),
-               fmt::format("{:.3f}", r.high)});
+    skins.add({i < skin_values.size() ? fmt::format("{}", skin_values[i]) : "auto",
+               fmt::format("{:.3g}", median(rates[i])), fmt::format("{:.3f}", r.median),
+               fmt::format("{:.3f}", r.low), fmt::format("{:.3f}", r.high)});
   }
   skins.print();
   skins.write_csv(dir + "/accuracy_skin.csv");
