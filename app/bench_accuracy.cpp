@@ -150,14 +150,18 @@ void accuracy_against_dt(const md::Particles& dense, const md::Box& dense_box,
 }
 
 // The fixed skins against 0.15, and the adaptive skin (skin_choice.hpp) that `granular run`
-// takes by default, from a first list of 0.15, with its builds' cost inside the timing.
+// takes by default, from a first list of 0.15, with its builds' cost inside the timing; on the
+// threads `granular run` takes for this N. (Below kParallelPassFrom particles a build runs
+// mostly on one thread, so on two a build costs more against a step and the best skin is
+// larger than the adaptive one, whose choice may not depend on the thread count.)
 void skin_against_speed(const md::Particles& dense, const md::Box& box, const std::string& dir) {
+  const int threads = dense.size() < static_cast<std::size_t>(kOneThreadBelow) ? 1 : 2;
   BenchTable skins({"skin", "atom_steps_per_s_phi040", "relative_to_0.15", "relative_to_0.15_min",
                     "relative_to_0.15_max"});
   const std::vector<double> skin_values = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4};
   std::vector<TimedRun> runs;
   for (double s : skin_values)
-    runs.push_back({&dense, &box, model_physics(Model::kFull, 0.0005, s), 2, 2000});
+    runs.push_back({&dense, &box, model_physics(Model::kFull, 0.0005, s), threads, 2000});
   runs.push_back(runs[2]);
   runs.back().physics.adaptive_skin = true;
   const auto rates = interleaved_rates(runs, 5);
@@ -168,6 +172,8 @@ void skin_against_speed(const md::Particles& dense, const md::Box& box, const st
                fmt::format("{:.3f}", r.low), fmt::format("{:.3f}", r.high)});
   }
   skins.print();
+  fmt::print("(phi = 0.40, full model, N = {}, {} thread{}, 2000 steps from the relaxed start)\n",
+             dense.size(), threads, threads > 1 ? "s" : "");
   skins.write_csv(dir + "/accuracy_skin.csv");
 }
 

@@ -38,10 +38,12 @@ struct SkinBounds {
 
 // Listed pairs of a list's sampled rows at its build positions (its reference positions): all of
 // them, and those within R2 + s/2. About kSampledRows rows, evenly spaced, so that a census
-// costs the same at every N (a few microseconds) and holds enough pairs for the slope: at phi
-// 0.10 about 0.1 per row lie in the outer half of the skin.
+// costs the same at every N, a few microseconds (at 4096 rows it took 2.2% of a run's samples at
+// N = 4000, phi 0.40, a build every 32 steps), and still holds enough pairs for the slope: at
+// phi 0.10 about 0.1 per row lie in the outer half of the skin, so 1024 rows give the slope to
+// 10% and the skin, its square root, to 5%.
 struct ListCensus {
-  static constexpr std::size_t kSampledRows = 4096;
+  static constexpr std::size_t kSampledRows = 1024;
   std::size_t rows = 0;
   std::size_t entries = 0;
   std::size_t entries_within_half_skin = 0;

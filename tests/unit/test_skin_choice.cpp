@@ -74,7 +74,7 @@ TEST(SkinChoice, TheLargestSkinKeepsTheListWithinHalfTheBox) {
 }
 
 // The census against a count over the whole list at its reference positions: all rows below
-// kSampledRows, every fourth at N = 20000 (stride N / 4096 = 4).
+// kSampledRows, every nineteenth at N = 20000 (stride N / 1024 = 19).
 TEST(SkinChoice, TheCensusCountsTheListsPairsByDistance) {
   for (std::size_t n : {1000, 20000}) {
     const md::Box box(std::cbrt(n * M_PI / 6.0 / 0.2));
