@@ -38,18 +38,27 @@ TEST(Conservation, MomentumWithoutHeating) {
 // Velocity Verlet conserves a shadow energy: at dt = 0.0005 and phi = 0.40 (N = 4000, T = 1) the
 // measured excursion of E over 20 time units is 2.6e-5 of E = 1.5, with no visible drift. The
 // stated bound is |E(t) - E(0)| < 1e-4 E(0) over t = 10, at 4x the measured excursion; a wrong
-// force (say a factor 1.01 off -dV/dr) breaks it by orders of magnitude.
+// force (say a factor 1.01 off -dV/dr) breaks it by orders of magnitude. The same bound holds
+// with the adaptive skin (it settles near 0.08 here, rebuilding about every 18 steps): a list
+// that missed a pair entering the shell would kick the energy by the shell's work.
 TEST(Conservation, EnergyAtPhi040WithoutFrictionOrHeating) {
   md::Box box;
-  md::Particles p = fixtures::relaxed_fluid(4000, 0.40, 1.0, 2.0, 5, box);
-  md::Engine engine(std::move(p), box, physics_with(std::nullopt, std::nullopt));
-  const double E0 = fixtures::total_energy(engine);
-  double worst = 0;
-  for (int k = 0; k < 100; ++k) {
-    engine.run_steps(200);
-    worst = std::max(worst, std::abs(fixtures::total_energy(engine) - E0));
+  const md::Particles p = fixtures::relaxed_fluid(4000, 0.40, 1.0, 2.0, 5, box);
+  for (const bool adaptive : {false, true}) {
+    md::Physics physics = physics_with(std::nullopt, std::nullopt);
+    physics.adaptive_skin = adaptive;
+    md::Engine engine(p, box, physics);
+    const double E0 = fixtures::total_energy(engine);
+    double worst = 0;
+    for (int k = 0; k < 100; ++k) {
+      engine.run_steps(200);
+      worst = std::max(worst, std::abs(fixtures::total_energy(engine) - E0));
+    }
+    EXPECT_LT(worst, 1e-4 * E0) << "energy excursion over t = 10, adaptive skin " << adaptive;
+    if (adaptive) {
+      EXPECT_LT(engine.neighbor_list().skin(), 0.12) << "the skin did not adapt";
+    }
   }
-  EXPECT_LT(worst, 1e-4 * E0) << "energy excursion over t = 10";
 }
 
 // Without dissipation velocity Verlet is time-reversible: run forward, flip v, run the same number
