@@ -32,7 +32,8 @@ double child_bytes_per_particle(std::size_t n) {
   return bytes / static_cast<double>(n);
 }
 
-int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
+int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
+             const std::string& dir) {
   std::sort(sizes.begin(), sizes.end());  // the cost is relative to the smallest
   BenchTable table({"phi", "N", "model", "threads", "atom_steps_per_s", "full/conservative",
                     "full/conservative_min", "full/conservative_max", "2T/1T", "2T/1T_min",
@@ -63,10 +64,15 @@ int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
     auto index = [&](std::size_t s, std::size_t m, std::size_t t) {
       return (s * models.size() + m) * thread_counts.size() + t;
     };
+    auto physics = [&](Model m) {
+      md::Physics ph = model_physics(m, 0.0005, skin.first);
+      ph.adaptive_skin = skin.adaptive;
+      return ph;
+    };
     for (std::size_t s = 0; s < sizes.size(); ++s)
       for (Model m : models)
         for (int t : thread_counts)
-          runs.push_back({&starts[s], &boxes[s], model_physics(m), t,
+          runs.push_back({&starts[s], &boxes[s], physics(m), t,
                           std::max(100, static_cast<int>(3e7 / sizes[s]))});
     const std::size_t passes_from = runs.size(), largest = sizes.size() - 1;
     if (sweeps)
@@ -108,6 +114,8 @@ int bench_md(std::vector<double> sizes, int repeats, const std::string& dir) {
           }
         }
   }
+  fmt::print("list skin: {}\n",
+             skin.adaptive ? std::string("adaptive, from 0.15") : fmt::format("{:g}", skin.first));
   table.print();
   table.write_csv(dir + "/md.csv");
   if (sweeps) {
@@ -201,7 +209,11 @@ void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)
   auto sizes = std::make_shared<std::string>("4000,32000,350000");
   auto repeats = std::make_shared<int>(5);
   auto out = std::make_shared<std::string>("runs/bench");
+  auto skin = std::make_shared<std::string>("0.15");
   md->add_option("--sizes", *sizes, "particle numbers, a,b,c");
+  md->add_option("--skin", *skin,
+                 "the list's skin: 0.15 (the issue's and the LAMMPS comparison's), another in "
+                 "(0, 2], or auto (adaptive, as scenes take by default)");
   md->add_option("--repeats", *repeats,
                  "rounds, in each of which every configuration runs once (medians are reported)")
       ->check(CLI::Range(1, 99));
@@ -209,8 +221,9 @@ void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)
   md->callback([=] {
     set([=] {
       const auto counts = particle_counts(*sizes, "--sizes");  // before anything is written
+      const BenchSkin chosen = bench_skin(*skin, "--skin");
       prepare_bench_directory(*out);
-      return bench_md(counts, *repeats, *out);
+      return bench_md(counts, *repeats, chosen, *out);
     });
   });
   auto* memory = bench.add_subcommand("md-memory", "peak RSS of one engine (used by bench md)");

@@ -77,6 +77,22 @@ std::vector<double> particle_counts(const std::string& text, const std::string& 
   return counts;
 }
 
+BenchSkin bench_skin(const std::string& text, const std::string& option) {
+  if (text == "auto") return {0.15, true};
+  const auto refuse = [&] {
+    return std::invalid_argument(
+        fmt::format("{} = '{}': must be a skin in (0, 2] or 'auto'", option, text));
+  };
+  std::vector<double> values;
+  try {
+    values = parse_value_list(text, option);
+  } catch (const std::invalid_argument&) {
+    throw refuse();
+  }
+  if (values.size() != 1 || !(values[0] > 0.0 && values[0] <= 2.0)) throw refuse();
+  return {values[0], false};
+}
+
 md::Particles melted_fluid(std::size_t n, double phi, std::uint64_t seed, int melt_steps,
                            md::Box& box) {
   box = md::Box(std::cbrt(static_cast<double>(n) * M_PI / 6.0 / phi));

@@ -33,6 +33,14 @@ double peak_rss_bytes();  // the process's peak resident set (getrusage)
 // kFewestBenchParticles to 1e8; throws std::invalid_argument naming the option and the value.
 inline constexpr int kFewestBenchParticles = 100;
 std::vector<double> particle_counts(const std::string& text, const std::string& option);
+// A benchmark's --skin: a fixed skin in (0, 2], or "auto" for the adaptive one (skin_choice.hpp)
+// from a first list of 0.15. Throws std::invalid_argument naming the option, the value and what
+// is allowed.
+struct BenchSkin {
+  double first = 0.15;
+  bool adaptive = false;
+};
+BenchSkin bench_skin(const std::string& text, const std::string& option);
 
 // A melted fcc fluid of n particles at phi and T = 1, after `melt_steps` elastic steps.
 md::Particles melted_fluid(std::size_t n, double phi, std::uint64_t seed, int melt_steps,

@@ -54,10 +54,12 @@ expect_exit 2 "an unknown option is rejected" -- "$granular" run scene.toml --th
 expect_exit 2 "a benchmark's particle number is checked" -- "$granular" bench md --sizes 4000,0 -o bad_bench
 check "the message names option, value and range" grep -q -- "--sizes = '4000,0': 0 is not a particle number (whole numbers from 100 to 1e8)" err.txt
 check "nothing is created for a rejected benchmark" test ! -e bad_bench
+expect_exit 2 "a benchmark's skin is checked" -- "$granular" bench md --skin fast -o bad_bench
+check "the message names option, value and what is allowed" grep -q -- "--skin = 'fast': must be a skin in (0, 2\] or 'auto'" err.txt
 # bench md on two small sizes writes both tables; below the one-thread bound `granular run` takes
 # one thread at every N, so the cost at its threads must be md.csv's one-thread cost, row for row
-# (2 densities x 2 sizes x 3 models).
-expect_exit 0 "bench md runs on small sizes" -- "$granular" bench md --sizes 600,1200 --repeats 1 -o bench_md
+# (2 densities x 2 sizes x 3 models). With the adaptive skin, as `granular run` takes it.
+expect_exit 0 "bench md runs on small sizes" -- "$granular" bench md --sizes 600,1200 --repeats 1 --skin auto -o bench_md
 check "bench md writes md.csv and md_run_cost.csv" test -s bench_md/md.csv -a -s bench_md/md_run_cost.csv
 check "below the bound the cost at run's threads is the one-thread cost" \
   awk -F, 'NR == FNR { if (FNR > 1 && $4 == 1) cost[$1 FS $2 FS $3] = $NF; next }
