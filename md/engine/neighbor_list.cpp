@@ -17,9 +17,17 @@ NeighborList::NeighborList(double interaction_range, double skin)
 
 void NeighborList::set_skin(double skin) {
   if (skin == skin_) return;
+  // The blocks' sizes at the last fill, scaled by the volume within the range, size the next
+  // fill's regions: sampling the rows again (sampled_need) cost a quarter of the adaptive skin's
+  // overhead on two threads. A region that the scale underestimates by more than its spare goes
+  // on in a buffer of its own (fill).
+  const double range = interaction_range_ + skin, grown = range / list_range_;
+  if (grown > 1.0)
+    for (std::size_t& entries : last_block_)
+      entries =
+          static_cast<std::size_t>(std::ceil(static_cast<double>(entries) * grown * grown * grown));
   skin_ = skin;
-  list_range_ = interaction_range_ + skin;
-  last_block_.clear();  // the blocks' sizes at the last fill no longer fit: sample them again
+  list_range_ = range;
 }
 
 void NeighborList::bin(const Particles& p, const Box& box) {

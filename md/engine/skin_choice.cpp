@@ -6,27 +6,31 @@
 namespace granular::md {
 
 ListCensus census_of(const NeighborList& list, const Box& box, double R2) {
-  ListCensus census;
   const std::size_t rows = list.rows();
-  if (rows == 0) return census;
+  if (rows == 0) return {};
   const std::size_t stride = std::max<std::size_t>(1, rows / ListCensus::kSampledRows);
+  const std::size_t sampled = (rows + stride - 1) / stride;
   const double* x = list.reference_x().data();
   const double* y = list.reference_y().data();
   const double* z = list.reference_z().data();
   const double inner = R2 + 0.5 * list.skin(), inner2 = inner * inner;
-  for (std::size_t i = 0; i < rows; i += stride) {
-    ++census.rows;
+  // Integer counts: their sum is the same in any order, so on any number of threads. On two the
+  // other thread had idled through a serial census (0.6% of a run's samples, N = 32000).
+  std::size_t entries = 0, within = 0;
+#pragma omp parallel for schedule(static) reduction(+ : entries, within) if (sampled >= 512)
+  for (std::size_t k = 0; k < sampled; ++k) {
+    const std::size_t i = k * stride;
     const std::int32_t* row = list.neighbors(i);
-    for (std::int32_t k = 0; k < list.count(i); ++k) {
-      const auto j = static_cast<std::size_t>(row[k]);
+    for (std::int32_t e = 0; e < list.count(i); ++e) {
+      const auto j = static_cast<std::size_t>(row[e]);
       const double dx = box.minimum_image(x[i] - x[j]);
       const double dy = box.minimum_image(y[i] - y[j]);
       const double dz = box.minimum_image(z[i] - z[j]);
-      census.entries_within_half_skin += dx * dx + dy * dy + dz * dz < inner2;
+      within += dx * dx + dy * dy + dz * dz < inner2;
     }
-    census.entries += static_cast<std::size_t>(list.count(i));
+    entries += static_cast<std::size_t>(list.count(i));
   }
-  return census;
+  return {sampled, entries, within};
 }
 
 double next_skin(double skin, const ListCensus& census, std::int64_t lifetime, double largest) {
