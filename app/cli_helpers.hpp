@@ -30,12 +30,14 @@ void prepare_output_directory(const std::string& dir, const std::string& marker_
 // Particles below which `run` (and `bench accuracy`) takes one thread unless told otherwise. A
 // step of a small system is a few tens of microseconds, and a second thread costs more in
 // meeting the first at each of the step's passes than it saves. Two threads against one on this
-// 2-core machine (interleaved runs, medians of 5; books = friction, heating and the thermo's
-// books, as a scene with thermo runs): with friction and heating 0.76x to 0.79x at N = 4000,
-// phi = 0.10, and 1.01x at phi = 0.40; 0.94x to 1.03x at N = 6000; 1.24x at N = 8000; the dense
-// frictionless gas alone gains below, 1.29x at N = 4000 and 1.49x at 6000 (an earlier round:
-// 0.66x to 0.84x at N = 2000 for every model). The heated frictional gas is the model's main
-// use, so the bound is where it breaks even. The bits do not depend on the count.
-constexpr std::int64_t kOneThreadBelow = 6000;
+// 2-core machine (one engine switched between the two, medians of 7; books = friction, heating
+// and the thermo's books, as a scene with thermo runs; the adaptive skin scenes take): 0.69x
+// and 0.73x at N = 4000 (phi 0.10, 0.40), 0.94x and 0.85x to 0.89x at 6000, 0.98x and 1.07x at
+// 6500, 1.02x to 1.07x and 1.14x at 7000, 1.15x and 1.19x at 8000. With the skin fixed at 0.15
+// (an earlier round) they had broken even at 6000 (0.93x to 1.03x): the adaptive skin builds
+// the list more often, and builds share out less well than the pair loop. The dense
+// frictionless gas gains below (1.13x at 6000, phi 0.40). The heated frictional gas is the
+// model's main use, so the bound is where it breaks even. The bits do not depend on the count.
+constexpr std::int64_t kOneThreadBelow = 7000;
 
 }  // namespace granular::app

@@ -85,11 +85,11 @@ check "nothing is created for a rejected prediction" test ! -e unpredicted
 expect_exit 0 "the reference run completes" -- "$granular" run scene.toml -o straight --threads 2
 expect_exit 0 "a complete run is recognised, not redone" -- "$granular" run scene.toml -o straight
 
-# Without --threads a scene below 6000 particles takes one thread (a second one slows a step that
+# Without --threads a scene below 7000 particles takes one thread (a second one slows a step that
 # short), unless OMP_NUM_THREADS says otherwise; the bits are those of two threads either way.
 expect_exit 0 "a small scene runs without --threads" -- env -u OMP_NUM_THREADS "$granular" run scene.toml -o auto
 check "a small scene takes one thread by default" grep -Eq '"threads": 1,?$' auto/summary.json
-check "the banner says why" grep -q "one is faster below 6000 particles" err.txt
+check "the banner says why" grep -q "one is faster below 7000 particles" err.txt
 check "one thread gives the bits of two" cmp -s straight/thermo.csv auto/thermo.csv
 expect_exit 0 "a small scene runs with OMP_NUM_THREADS=2" -- env OMP_NUM_THREADS=2 "$granular" run scene.toml -o omp2
 check "OMP_NUM_THREADS is kept" grep -Eq '"threads": 2,?$' omp2/summary.json
