@@ -114,8 +114,7 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
           }
         }
   }
-  fmt::print("list skin: {}\n",
-             skin.adaptive ? std::string("adaptive, from 0.15") : fmt::format("{:g}", skin.first));
+  fmt::print("list skin: {}{:g}\n", skin.adaptive ? "adaptive, from " : "", skin.first);
   table.print();
   table.write_csv(dir + "/md.csv");
   if (sweeps) {

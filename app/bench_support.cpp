@@ -78,7 +78,7 @@ std::vector<double> particle_counts(const std::string& text, const std::string& 
 }
 
 BenchSkin bench_skin(const std::string& text, const std::string& option) {
-  if (text == "auto") return {0.15, true};
+  if (text == "auto") return {md::Physics{}.skin, true};
   const auto refuse = [&] {
     return std::invalid_argument(
         fmt::format("{} = '{}': must be a skin in (0, 2] or 'auto'", option, text));

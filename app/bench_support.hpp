@@ -34,10 +34,10 @@ double peak_rss_bytes();  // the process's peak resident set (getrusage)
 inline constexpr int kFewestBenchParticles = 100;
 std::vector<double> particle_counts(const std::string& text, const std::string& option);
 // A benchmark's --skin: a fixed skin in (0, 2], or "auto" for the adaptive one (skin_choice.hpp)
-// from a first list of 0.15. Throws std::invalid_argument naming the option, the value and what
-// is allowed.
+// from the engine's default first list. Throws std::invalid_argument naming the option, the value
+// and what is allowed.
 struct BenchSkin {
-  double first = 0.15;
+  double first = md::Physics{}.skin;
   bool adaptive = false;
 };
 BenchSkin bench_skin(const std::string& text, const std::string& option);
