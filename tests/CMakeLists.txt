@@ -64,7 +64,9 @@ add_test(NAME regression.quick_campaign
   COMMAND bash -c "rm -rf quick_campaign && $<TARGET_FILE:granular> campaign ${PROJECT_SOURCE_DIR}/data/campaigns/quick.toml -o quick_campaign --jobs 2")
 set_tests_properties(regression.quick_campaign PROPERTIES LABELS regression TIMEOUT 900)
 
-# Longer validation campaigns (not run by CI): ctest -L validation.
+# Longer validation campaigns (not run by CI): ctest -L validation. From a clean directory too: a
+# run left by an earlier build holds an earlier resolved scene, which the campaign refuses to
+# overwrite (it skips only runs of the same scene).
 add_test(NAME validation.medium_campaign
-  COMMAND $<TARGET_FILE:granular> campaign ${PROJECT_SOURCE_DIR}/data/campaigns/medium.toml -o medium_campaign --jobs 2)
+  COMMAND bash -c "rm -rf medium_campaign && $<TARGET_FILE:granular> campaign ${PROJECT_SOURCE_DIR}/data/campaigns/medium.toml -o medium_campaign --jobs 2")
 set_tests_properties(validation.medium_campaign PROPERTIES LABELS validation TIMEOUT 7200)
