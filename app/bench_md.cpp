@@ -35,9 +35,9 @@ double child_bytes_per_particle(std::size_t n) {
 int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
              const std::string& dir) {
   std::sort(sizes.begin(), sizes.end());  // the cost is relative to the smallest
-  BenchTable table({"phi", "N", "model", "threads", "atom_steps_per_s", "full/conservative",
-                    "full/conservative_min", "full/conservative_max", "2T/1T", "2T/1T_min",
-                    "2T/1T_max", "cost_vs_smallest_N"});
+  BenchTable table({"phi", "N", "model", "threads", "atom_steps_per_s", "first_skin",
+                    "full/conservative", "full/conservative_min", "full/conservative_max", "2T/1T",
+                    "2T/1T_min", "2T/1T_max", "cost_vs_smallest_N"});
   const std::vector<Model> models = {Model::kConservative, Model::kFull, Model::kFullBooked};
   const std::vector<int> thread_counts = {1, 2};
   auto fmt_ratio = [](double r) { return fmt::format("{:.3f}", r); };
@@ -61,19 +61,22 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
     for (std::size_t s = 0; s < sizes.size(); ++s)
       starts.push_back(melted_fluid(static_cast<std::size_t>(sizes[s]), phi, 1, 2000, boxes[s]));
     std::vector<TimedRun> runs;
+    std::vector<double> first_skins;  // by N and model
     auto index = [&](std::size_t s, std::size_t m, std::size_t t) {
       return (s * models.size() + m) * thread_counts.size() + t;
     };
-    auto physics = [&](Model m) {
-      md::Physics ph = model_physics(m, 0.0005, skin.first);
-      ph.adaptive_skin = skin.adaptive;
-      return ph;
-    };
     for (std::size_t s = 0; s < sizes.size(); ++s)
-      for (Model m : models)
+      for (Model m : models) {
+        md::Physics ph = model_physics(m, 0.0005, skin.first);
+        if (skin.adaptive) {
+          ph.skin = settled_skin(starts[s], boxes[s], ph);
+          ph.adaptive_skin = true;
+        }
+        first_skins.push_back(ph.skin);
         for (int t : thread_counts)
-          runs.push_back({&starts[s], &boxes[s], physics(m), t,
-                          std::max(100, static_cast<int>(3e7 / sizes[s]))});
+          runs.push_back(
+              {&starts[s], &boxes[s], ph, t, std::max(100, static_cast<int>(3e7 / sizes[s]))});
+      }
     const std::size_t passes_from = runs.size(), largest = sizes.size() - 1;
     if (sweeps)
       for (std::size_t m = 0; m < models.size(); ++m)
@@ -89,8 +92,12 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
         for (std::size_t t = 0; t < thread_counts.size(); ++t) {
           const auto& own = rates[index(s, m, t)];
           std::vector<std::string> row = {
-              fmt::format("{:.2f}", phi), fmt::format("{:.0f}", sizes[s]), model_name(models[m]),
-              std::to_string(thread_counts[t]), fmt::format("{:.3g}", median(own))};
+              fmt::format("{:.2f}", phi),
+              fmt::format("{:.0f}", sizes[s]),
+              model_name(models[m]),
+              std::to_string(thread_counts[t]),
+              fmt::format("{:.3g}", median(own)),
+              fmt::format("{:.3f}", first_skins[s * models.size() + m])};
           auto add_spread = [&](bool applies, const std::vector<double>& base) {
             const RatioSpread r = applies ? ratio_spread(own, base) : RatioSpread{NAN, NAN, NAN};
             for (double v : {r.median, r.low, r.high}) row.push_back(applies ? fmt_ratio(v) : "");
@@ -114,7 +121,12 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
           }
         }
   }
-  fmt::print("list skin: {}{:g}\n", skin.adaptive ? "adaptive, from " : "", skin.first);
+  if (skin.adaptive)
+    fmt::print(
+        "list skin: adaptive, each engine's first list at the skin that an adaptive engine from "
+        "the same start settled on (first_skin)\n");
+  else
+    fmt::print("list skin: {:g}\n", skin.first);
   table.print();
   table.write_csv(dir + "/md.csv");
   if (sweeps) {

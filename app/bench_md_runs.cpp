@@ -1,6 +1,8 @@
 #include "bench_md_runs.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -46,6 +48,25 @@ std::vector<std::vector<double>> interleaved_rates(const std::vector<TimedRun>& 
     }
   }
   return rates;
+}
+
+double settled_skin(const md::Particles& start, const md::Box& box, md::Physics physics) {
+  physics.adaptive_skin = true;
+  md::Engine engine(start, box, physics);
+  // A list that outlives this many steps has settled as far as a timed run of 100 steps sees.
+  constexpr int kLongestLife = 2000, kMostBuilds = 12;
+  double last = engine.neighbor_list().skin();
+  for (int build = 0; build < kMostBuilds; ++build) {
+    const std::int64_t builds = engine.neighbor_list().builds();
+    for (int steps = 0; engine.neighbor_list().builds() == builds; steps += 10) {
+      if (steps >= kLongestLife) return last;
+      engine.run_steps(10);
+    }
+    const double skin = engine.neighbor_list().skin();
+    if (std::abs(skin / last - 1.0) < 0.05) return skin;
+    last = skin;
+  }
+  return last;
 }
 
 RatioSpread ratio_spread(const std::vector<double>& a, const std::vector<double>& b) {

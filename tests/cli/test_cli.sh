@@ -65,6 +65,13 @@ check "below the bound the cost at run's threads is the one-thread cost" \
   awk -F, 'NR == FNR { if (FNR > 1 && $4 == 1) cost[$1 FS $2 FS $3] = $NF; next }
            FNR > 1 { rows++; if ($4 != 1 || cost[$1 FS $2 FS $3] != $5) bad++ }
            END { exit !(rows == 12 && bad == 0) }' bench_md/md.csv bench_md/md_run_cost.csv
+# The adaptive engines start from the skin each start settles on, not from 0.15: the denser gas,
+# whose particles travel less between collisions, settles on the thinner skin (0.07 against 0.22
+# at N = 600).
+check "bench md --skin auto times settled skins, thinner at phi 0.40" \
+  awk -F, 'FNR > 1 && $1 == "0.10" { thin[$2 FS $3] = $6 }
+           FNR > 1 && $1 == "0.40" { rows++; if (!($6 < thin[$2 FS $3] && $6 != 0.15)) bad++ }
+           END { exit !(rows == 12 && bad == 0) }' bench_md/md.csv
 # An output path that cannot be created (as root, permissions do not stop us: a path through a
 # regular file does): exit 4, a message naming the path, nothing else written.
 echo data > plain_file
