@@ -33,10 +33,11 @@ struct TimedRun {
 std::vector<std::vector<double>> interleaved_rates(const std::vector<TimedRun>& runs, int rounds);
 
 // The skin an adaptive engine settles on from `start`: it runs until one build's choice is within
-// 5% of the last one's (at most 12 builds). Timed from the first list's skin, a fresh engine of
-// N = 350000 spends its 100 steps on the first two lists, which a long run leaves behind at once
-// (at phi = 0.40 from 0.15 to 0.08 and 0.04); started from this skin, it times the lists a long
-// run keeps. The choice does not depend on the thread count, so neither does this.
+// 5% of the last one's (at most 12 builds). Timed from the first list's skin, 0.15, a fresh
+// engine of N = 350000 spends most of its 100 steps on that list (about 67 steps at phi = 0.40),
+// which a long run leaves behind at its first build (for 0.08 at T = 1, 0.04 near T_s); started
+// from this skin, it times the lists a long run keeps. The choice does not depend on the thread
+// count, so neither does this.
 double settled_skin(const md::Particles& start, const md::Box& box, md::Physics physics);
 
 // The median over the rounds of rates a[round] / b[round], and its smallest and largest.
