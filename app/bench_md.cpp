@@ -12,6 +12,7 @@
 
 #include "bench_accuracy.hpp"
 #include "bench_md_runs.hpp"
+#include "bench_md_targets.hpp"
 #include "bench_support.hpp"
 #include "cli_helpers.hpp"
 #include "initial_state.hpp"
@@ -41,6 +42,10 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   const std::vector<Model> models = {Model::kConservative, Model::kFull, Model::kFullBooked};
   const std::vector<int> thread_counts = {1, 2};
   auto fmt_ratio = [](double r) { return fmt::format("{:.3f}", r); };
+  // The targets: full/conservative and 2T/1T from N = 32000, the cost flat from the
+  // smallest N to the largest, the memory.
+  constexpr double kTargetsFrom = 32000;
+  TargetTally targets;
   // At the largest N, if the engine sweeps there, each run also with separate passes.
   const bool sweeps = sizes.back() >= static_cast<double>(md::Engine::kSweptStepsFrom);
   BenchTable sweep_table(
@@ -101,11 +106,23 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
           auto add_spread = [&](bool applies, const std::vector<double>& base) {
             const RatioSpread r = applies ? ratio_spread(own, base) : RatioSpread{NAN, NAN, NAN};
             for (double v : {r.median, r.low, r.high}) row.push_back(applies ? fmt_ratio(v) : "");
+            return r.median;
           };
-          add_spread(m > 0, rates[index(s, 0, t)]);
-          add_spread(t > 0, rates[index(s, m, 0)]);
-          row.push_back(fmt_ratio(ratio_spread(rates[index(0, m, t)], own).median));
+          const double over_conservative = add_spread(m > 0, rates[index(s, 0, t)]);
+          const double over_one_thread = add_spread(t > 0, rates[index(s, m, 0)]);
+          const double cost = ratio_spread(rates[index(0, m, t)], own).median;
+          row.push_back(fmt_ratio(cost));
           table.add(row);
+          if (sizes[s] >= kTargetsFrom && m > 0)
+            targets.add(
+                fmt::format("{}/conservative (N >= {:g})", model_name(models[m]), kTargetsFrom),
+                0.7, true, over_conservative);
+          if (sizes[s] >= kTargetsFrom && t > 0)
+            targets.add(fmt::format("2T/1T (N >= {:g})", kTargetsFrom), 1.7, true, over_one_thread);
+          if (s == largest && s > 0 && t == 0)
+            targets.add(
+                fmt::format("cost per atom-step N = {:g} / N = {:g} (1T)", sizes[s], sizes[0]),
+                1.25, false, cost);
           if (t == run_threads(sizes[s])) {
             const RatioSpread c = ratio_spread(rates[index(0, m, run_threads(sizes[0]))], own);
             run_cost_table.add({fmt::format("{:.2f}", phi), fmt::format("{:.0f}", sizes[s]),
@@ -144,16 +161,20 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   run_cost_table.print();
   run_cost_table.write_csv(dir + "/md_run_cost.csv");
   const double n_max = sizes.back();
+  const double bytes = child_bytes_per_particle(static_cast<std::size_t>(n_max));
   fmt::print(
       "peak memory at N = {:.0f} (full model with books, phi = 0.40, own process): {:.0f} "
       "bytes/particle\n",
-      n_max, child_bytes_per_particle(static_cast<std::size_t>(n_max)));
+      n_max, bytes);
+  if (n_max >= 350000)  // the N; a small engine's peak is mostly the process's own
+    targets.add(fmt::format("peak bytes per particle (N = {:g})", n_max), 200, false, bytes);
+  targets.print_and_write(dir + "/md_targets.csv");
   fmt::print(
       "(atom_steps_per_s: the median over {} rounds, in each of which every configuration ran "
       "once; full/conservative, 2T/1T and cost_vs_smallest_N (time per atom-step relative to the "
       "smallest N): medians of the ratios within each round, with their extremes; full+books: "
       "the friction's work booked, as with [observe] thermo_every)\n-> {}/md.csv, "
-      "md_run_cost.csv{}\n",
+      "md_run_cost.csv, md_targets.csv{}\n",
       repeats, dir, sweeps ? ", md_sweep.csv" : "");
   return 0;
 }

@@ -72,6 +72,12 @@ check "bench md --skin auto times settled skins, thinner at phi 0.40" \
   awk -F, 'FNR > 1 && $1 == "0.10" { thin[$2 FS $3] = $6 }
            FNR > 1 && $1 == "0.40" { rows++; if (!($6 < thin[$2 FS $3] && $6 != 0.15)) bad++ }
            END { exit !(rows == 12 && bad == 0) }' bench_md/md.csv
+# The targets' tally agrees with md.csv: below N = 32000 only the cost target applies, over the
+# six one-thread rows of the larger N, and it counts as met those within 1.25 of the smaller N's.
+check "bench md tallies the cost target from md.csv's rows" \
+  awk -F, 'NR == FNR { if (FNR > 1 && $2 == 1200 && $4 == 1) { rows++; met += ($NF <= 1.25) } next }
+           FNR > 1 { targets++; if ($3 == rows && $6 == met && rows == 6) good++ }
+           END { exit !(targets == 1 && good == 1) }' bench_md/md.csv bench_md/md_targets.csv
 # An output path that cannot be created (as root, permissions do not stop us: a path through a
 # regular file does): exit 4, a message naming the path, nothing else written.
 echo data > plain_file
