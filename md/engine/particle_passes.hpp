@@ -34,12 +34,14 @@ inline void half_kick(Particles& p, double h, std::size_t begin, std::size_t end
   const double mx = mean[0], my = mean[1], mz = mean[2];
 #pragma omp simd
   for (std::size_t i = begin; i < end; ++i) {
-    if constexpr (kLessMean) vx[i] -= mx, vy[i] -= my, vz[i] -= mz;
+    double ux = vx[i], uy = vy[i], uz = vz[i];
+    if constexpr (kLessMean) ux -= mx, uy -= my, uz -= mz;
     for (int k = 0; k < kKicks; ++k) {
-      vx[i] += h * fx[i];
-      vy[i] += h * fy[i];
-      vz[i] += h * fz[i];
+      ux += h * fx[i];
+      uy += h * fy[i];
+      uz += h * fz[i];
     }
+    vx[i] = ux, vy[i] = uy, vz[i] = uz;
     if constexpr (kZeroForces) fx[i] = 0.0, fy[i] = 0.0, fz[i] = 0.0;
   }
 }
