@@ -15,34 +15,22 @@
 
 namespace granular::md {
 
-// v += h f for particles [begin, end), kKicks times (the same additions as kKicks passes); with
-// kLessMean, after v -= mean (the same subtraction as the heating's own pass would make); with
-// kZeroForces, f = 0 once read, for the next force call (the kick is the forces' last reader:
-// there the lines are in cache, where a pass of their own had cost 3% of a step, and a memset
-// per array and chunk of 256 particles still 3% of a full step).
-template <int kKicks = 1, bool kLessMean = false, bool kZeroForces = false>
-inline void half_kick(Particles& p, double h, std::size_t begin, std::size_t end,
-                      const std::array<double, 3>& mean = {}) {
+// v += h f for particles [begin, end): the second half-kick where it runs as a pass of its own
+// (kick_then_drift below is the first, fused with the drift).
+inline void half_kick(Particles& p, double h, std::size_t begin, std::size_t end) {
   // Raw restrict pointers: through the vectors' members the compiler must assume the stores may
   // alias the other arrays' data pointers, and leaves the loop scalar.
   double* __restrict vx = p.vx.data();
   double* __restrict vy = p.vy.data();
   double* __restrict vz = p.vz.data();
-  double* __restrict fx = p.fx.data();
-  double* __restrict fy = p.fy.data();
-  double* __restrict fz = p.fz.data();
-  const double mx = mean[0], my = mean[1], mz = mean[2];
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict fz = p.fz.data();
 #pragma omp simd
   for (std::size_t i = begin; i < end; ++i) {
-    double ux = vx[i], uy = vy[i], uz = vz[i];
-    if constexpr (kLessMean) ux -= mx, uy -= my, uz -= mz;
-    for (int k = 0; k < kKicks; ++k) {
-      ux += h * fx[i];
-      uy += h * fy[i];
-      uz += h * fz[i];
-    }
-    vx[i] = ux, vy[i] = uy, vz[i] = uz;
-    if constexpr (kZeroForces) fx[i] = 0.0, fy[i] = 0.0, fz[i] = 0.0;
+    vx[i] += h * fx[i];
+    vy[i] += h * fy[i];
+    vz[i] += h * fz[i];
   }
 }
 
@@ -98,50 +86,75 @@ inline void add_friction_power(const Particles& p, double h, std::size_t begin, 
   if constexpr (kTotals) sums[1] += sx, sums[2] += sy, sums[3] += sz;
 }
 
-// x += dt v for particles [begin, end); with kTest, also whether one of them has moved farther
-// than the list's trigger distance since its last build. The positions are not wrapped here but
-// at each rebuild (NeighborList::rebuild): between builds a particle moves less than half the
-// skin, so it stays within skin/2 of [0, L), which every minimum image allows, and its
-// displacement needs no image. That keeps the image counters and the wrap out of the hottest
-// streaming pass (at phi = 0.10 the drift was a fifth of a step).
-template <bool kTest>
-inline bool drift(Particles& p, const NeighborList& list, double dt, std::size_t begin,
-                  std::size_t end) {
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  double* __restrict x = p.x.data();
-  double* __restrict y = p.y.data();
-  double* __restrict z = p.z.data();
-  const double* __restrict x0 = list.reference_x().data();
-  const double* __restrict y0 = list.reference_y().data();
-  const double* __restrict z0 = list.reference_z().data();
+// Whether one of particles [begin, end) has moved farther than the list's trigger distance since
+// its last build. The positions are not wrapped by the drift but at each rebuild
+// (NeighborList::rebuild): between builds a particle moves less than half the skin, so it stays
+// within skin/2 of [0, L), which every minimum image allows, and its displacement needs no
+// image. That keeps the image counters and the wrap out of the hottest streaming pass (at phi =
+// 0.10 the drift was a fifth of a step).
+inline bool moved_past_trigger(const Particles& p, const NeighborList& list, std::size_t begin,
+                               std::size_t end) {
+  const double* x = p.x.data();
+  const double* y = p.y.data();
+  const double* z = p.z.data();
+  const double* x0 = list.reference_x().data();
+  const double* y0 = list.reference_y().data();
+  const double* z0 = list.reference_z().data();
   const double trigger2 = list.trigger_distance2();
   int moved_far = 0;
 #pragma omp simd reduction(| : moved_far)
   for (std::size_t i = begin; i < end; ++i) {
-    x[i] += dt * vx[i];
-    y[i] += dt * vy[i];
-    z[i] += dt * vz[i];
-    if constexpr (kTest) {
-      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-      moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
-    }
+    const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+    moved_far |= dx * dx + dy * dy + dz * dz > trigger2;
   }
   return moved_far != 0;
 }
 
-inline double largest_speed2(const Particles& p, std::size_t begin, std::size_t end) {
-  const auto [vx, vy, vz, fx, fy, fz] = velocities_and_forces(p);
+// For particles [begin, end): v += h f, kKicks times (the same additions as kKicks passes), with
+// kLessMean after v -= mean (the same subtraction as the heating's own pass would make); f = 0
+// once read, for the next force call (the kick is the forces' last reader: there the lines are
+// in cache, where a pass of their own had cost 3% of a step, and a memset per array and chunk of
+// 256 particles still 3% of a full step); then x += dt v. Returns the largest |v|^2 after the
+// kick. One loop holds each velocity in a register from its kicks to its drift: as three loops
+// over each chunk (the kick, the largest speed, the drift) they read the velocities three times
+// from L1, and the kick stored each velocity after each of its additions. The same operations
+// per particle as those loops, so the same bits.
+template <int kKicks, bool kLessMean>
+inline double kick_then_drift(Particles& p, double h, double dt, std::size_t begin, std::size_t end,
+                              const std::array<double, 3>& mean) {
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict z = p.z.data();
+  const double mx = mean[0], my = mean[1], mz = mean[2];
   double v2max = 0.0;
 #pragma omp simd reduction(max : v2max)
-  for (std::size_t i = begin; i < end; ++i)
-    v2max = std::max(v2max, vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
+  for (std::size_t i = begin; i < end; ++i) {
+    double ux = vx[i], uy = vy[i], uz = vz[i];
+    if constexpr (kLessMean) ux -= mx, uy -= my, uz -= mz;
+    for (int k = 0; k < kKicks; ++k) {
+      ux += h * fx[i];
+      uy += h * fy[i];
+      uz += h * fz[i];
+    }
+    vx[i] = ux, vy[i] = uy, vz[i] = uz;
+    fx[i] = 0.0, fy[i] = 0.0, fz[i] = 0.0;
+    v2max = std::max(v2max, ux * ux + uy * uy + uz * uz);
+    x[i] += dt * ux;
+    y[i] += dt * uy;
+    z[i] += dt * uz;
+  }
   return v2max;
 }
 
-// Particles per chunk of the fused passes: small enough that a chunk's velocities are still in
-// L1 when the second operation reads them.
+// Particles per chunk of the passes that run several loops over each chunk (the friction's
+// books): small enough that a chunk's velocities are still in L1 when the next loop reads them.
+// In the kick and drift, the unit whose displacement test the speed bound skips.
 constexpr std::size_t kChunk = 256;
 
 // Below the trigger distance by more than the rounding of |x - x0|^2 (a few ulps): a chunk
@@ -165,17 +178,11 @@ inline void kick_and_drift_range(Particles& p, double h, const NeighborList& lis
   const double untested = untested_distance(list);
   for (std::size_t c = begin; c < end; c += kChunk) {
     const std::size_t c_end = std::min(end, c + kChunk);
-    if (mean)
-      half_kick<kKicks, true, true>(p, h, c, c_end, *mean);
-    else
-      half_kick<kKicks, false, true>(p, h, c, c_end);
-    const double chunk_v2max = largest_speed2(p, c, c_end);
+    const double chunk_v2max = mean ? kick_then_drift<kKicks, true>(p, h, dt, c, c_end, *mean)
+                                    : kick_then_drift<kKicks, false>(p, h, dt, c, c_end, {});
     found.v2max = std::max(found.v2max, chunk_v2max);
-    if (travelled + dt * std::sqrt(chunk_v2max) < untested) {
-      drift<false>(p, list, dt, c, c_end);
-    } else {
-      found.moved_far = drift<true>(p, list, dt, c, c_end) || found.moved_far;
-    }
+    if (travelled + dt * std::sqrt(chunk_v2max) >= untested)
+      found.moved_far = moved_past_trigger(p, list, c, c_end) || found.moved_far;
   }
 }
 
