@@ -155,7 +155,7 @@ void accuracy_against_dt(const md::Particles& dense, const md::Box& dense_box,
 // mostly on one thread, so on two a build costs more against a step and the best skin is
 // larger than the adaptive one, whose choice may not depend on the thread count.)
 void skin_against_speed(const md::Particles& dense, const md::Box& box, const std::string& dir) {
-  const int threads = dense.size() < static_cast<std::size_t>(kOneThreadBelow) ? 1 : 2;
+  const int threads = threads_run_takes(dense.size());
   BenchTable skins({"skin", "atom_steps_per_s_phi040", "relative_to_0.15", "relative_to_0.15_min",
                     "relative_to_0.15_max"});
   const std::vector<double> skin_values = {0.05, 0.1, 0.15, 0.2, 0.3, 0.4};
@@ -194,7 +194,7 @@ void error_against_particle_count(std::vector<double> sizes, const std::string& 
   std::vector<int> threads;
   for (double size : sizes) {
     const auto n = static_cast<std::size_t>(size);
-    threads.push_back(n < static_cast<std::size_t>(kOneThreadBelow) ? 1 : 2);
+    threads.push_back(threads_run_takes(n));
     omp_set_num_threads(threads.back());
     md::Box box;
     const md::Particles start = melted_fluid(n, 0.10, 3, 2000, box);

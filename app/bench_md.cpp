@@ -54,8 +54,8 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   // kOneThreadBelow, else the most timed here), against the smallest N at its own.
   BenchTable run_cost_table({"phi", "N", "model", "threads", "cost_vs_smallest_N",
                              "cost_vs_smallest_N_min", "cost_vs_smallest_N_max"});
-  auto run_threads = [&](double n) {
-    return n < static_cast<double>(kOneThreadBelow) ? std::size_t{0} : thread_counts.size() - 1;
+  auto run_threads = [&](double n) {  // as an index into thread_counts = {1, 2}
+    return static_cast<std::size_t>(threads_run_takes(static_cast<std::size_t>(n)) - 1);
   };
   for (double phi : {0.10, 0.40}) {
     // Every N, model and thread count of one phi takes its turn in each round, so the ratios
@@ -66,7 +66,6 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
     for (std::size_t s = 0; s < sizes.size(); ++s)
       starts.push_back(melted_fluid(static_cast<std::size_t>(sizes[s]), phi, 1, 2000, boxes[s]));
     std::vector<TimedRun> runs;
-    std::vector<double> first_skins;  // by N and model
     auto index = [&](std::size_t s, std::size_t m, std::size_t t) {
       return (s * models.size() + m) * thread_counts.size() + t;
     };
@@ -77,7 +76,6 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
           ph.skin = settled_skin(starts[s], boxes[s], ph);
           ph.adaptive_skin = true;
         }
-        first_skins.push_back(ph.skin);
         for (int t : thread_counts)
           runs.push_back(
               {&starts[s], &boxes[s], ph, t, std::max(100, static_cast<int>(3e7 / sizes[s]))});
@@ -96,13 +94,12 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
       for (std::size_t m = 0; m < models.size(); ++m)
         for (std::size_t t = 0; t < thread_counts.size(); ++t) {
           const auto& own = rates[index(s, m, t)];
-          std::vector<std::string> row = {
-              fmt::format("{:.2f}", phi),
-              fmt::format("{:.0f}", sizes[s]),
-              model_name(models[m]),
-              std::to_string(thread_counts[t]),
-              fmt::format("{:.3g}", median(own)),
-              fmt::format("{:.3f}", first_skins[s * models.size() + m])};
+          std::vector<std::string> row = {fmt::format("{:.2f}", phi),
+                                          fmt::format("{:.0f}", sizes[s]),
+                                          model_name(models[m]),
+                                          std::to_string(thread_counts[t]),
+                                          fmt::format("{:.3g}", median(own)),
+                                          fmt::format("{:.3f}", runs[index(s, m, t)].physics.skin)};
           auto add_spread = [&](bool applies, const std::vector<double>& base) {
             const RatioSpread r = applies ? ratio_spread(own, base) : RatioSpread{NAN, NAN, NAN};
             for (double v : {r.median, r.low, r.high}) row.push_back(applies ? fmt_ratio(v) : "");

@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include "bench_support.hpp"
+#include "cli_helpers.hpp"
 
 namespace granular::app {
 
@@ -21,6 +22,10 @@ const char* model_name(Model m) {
       return "full+books";
   }
   return "";
+}
+
+int threads_run_takes(std::size_t n) {
+  return n < static_cast<std::size_t>(kOneThreadBelow) ? 1 : 2;
 }
 
 md::Physics model_physics(Model model, double dt, double skin) {

@@ -13,6 +13,9 @@ namespace granular::app {
 enum class Model { kConservative, kFull, kFullBooked };
 
 const char* model_name(Model m);
+// The threads `granular run` takes for n particles on this benchmarks' two cores: one below
+// kOneThreadBelow (cli_helpers.hpp), else two.
+int threads_run_takes(std::size_t n);
 md::Physics model_physics(Model model, double dt = 0.0005, double skin = 0.15);
 
 // One timed configuration: `steps` steps of a fresh engine from `start` on `threads` threads.
