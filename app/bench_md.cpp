@@ -54,8 +54,10 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   // kOneThreadBelow, else the most timed here), against the smallest N at its own.
   BenchTable run_cost_table({"phi", "N", "model", "threads", "cost_vs_smallest_N",
                              "cost_vs_smallest_N_min", "cost_vs_smallest_N_max"});
-  auto run_threads = [&](double n) {  // as an index into thread_counts = {1, 2}
-    return static_cast<std::size_t>(threads_run_takes(static_cast<std::size_t>(n)) - 1);
+  auto run_threads = [&](double n) {  // as an index into thread_counts
+    const int threads = threads_run_takes(static_cast<std::size_t>(n));
+    return static_cast<std::size_t>(std::find(thread_counts.begin(), thread_counts.end(), threads) -
+                                    thread_counts.begin());
   };
   for (double phi : {0.10, 0.40}) {
     // Every N, model and thread count of one phi takes its turn in each round, so the ratios
