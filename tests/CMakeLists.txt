@@ -16,6 +16,7 @@ target_compile_definitions(test_scene PRIVATE GRANULAR_DATA_DIR="${PROJECT_SOURC
 granular_test(test_shell_force unit unit/test_shell_force.cpp)
 granular_test(test_neighbor_list unit unit/test_neighbor_list.cpp)
 granular_test(test_slab_sweep unit unit/test_slab_sweep.cpp)
+granular_test(test_paired_sweep unit unit/test_paired_sweep.cpp)
 granular_test(test_skin_choice unit unit/test_skin_choice.cpp)
 granular_test(test_heating unit unit/test_heating.cpp)
 granular_test(test_md_hard_cases unit unit/test_md_hard_cases.cpp)

@@ -20,6 +20,10 @@ class PairForceWith final : public PairForce {
                       SweepHooks* hooks) const override {
     return compute_pair_forces(p, list, box, shell_, law_, hooks);
   }
+  PairedSweepOutcome compute_pair(Particles& p, const NeighborList& list, const Box& box,
+                                  PairedSweepHooks& hooks) const override {
+    return sweep_pair_forces(p, list, box, shell_, law_, hooks);
+  }
   const char* name() const override { return Law::kName; }
 
  private:
@@ -112,7 +116,10 @@ void Engine::rebuild_list(std::int64_t first_step) {
 }
 
 void Engine::compute_forces(SweepHooks* hooks) {
-  const CoreOverlap overlap = force_->compute(particles_, list_, box_, hooks);
+  throw_if_inside_core(force_->compute(particles_, list_, box_, hooks));
+}
+
+void Engine::throw_if_inside_core(const CoreOverlap& overlap) const {
   if (overlap.found) {
     const double T = 2.0 * kinetic_energy() / 3.0;
     throw NumericalError(fmt::format(
@@ -144,7 +151,25 @@ void Engine::advance_fusing_kicks(std::int64_t n) {
   const double dt = physics_.dt, half = 0.5 * dt;
   if (sweeps_steps()) {
     advance_swept_kicks<1>();
-    for (std::int64_t k = 1; k < n; ++k) advance_swept_kicks<2>();
+    // Two steps to a sweep where the speed bound keeps the first short of the trigger
+    // (swept_pair.cpp). Where it does not, near a build, one step to a sweep until the next
+    // build, without the bound's pass at each.
+    std::int64_t unpaired_after_build = -1;
+    for (std::int64_t k = 1; k < n;) {
+      if (pairs_steps() && n - k >= 2 && list_.builds() != unpaired_after_build) {
+        if (!std::isfinite(next_speed_bound_))  // after a build, and at the call's first pair
+          next_speed_bound_ = speed_bound(largest_kicked_speed2(dt), {0.0, 0.0, 0.0});
+        if (next_step_cannot_trigger()) {
+          advance_swept_pair();
+          k += 2;
+          continue;
+        }
+        unpaired_after_build = list_.builds();
+      }
+      advance_swept_kicks<2>();
+      next_speed_bound_ = std::numeric_limits<double>::infinity();
+      ++k;
+    }
   } else {
     bool rebuild = kick_and_drift<1>(particles_, half, list_, box_, dt, travelled_);
     for (std::int64_t k = 1;; ++k) {
@@ -160,7 +185,7 @@ void Engine::advance_fusing_kicks(std::int64_t n) {
 
 template <bool kFriction>
 void Engine::advance() {
-  if (heating_ && sweeps_steps() && heated_step_can_sweep())
+  if (heating_ && sweeps_steps() && next_step_cannot_trigger())
     return advance_heated_swept<kFriction>();
   const double dt = physics_.dt, half = 0.5 * dt;
   if constexpr (kFriction) book_first_kick_friction_work();

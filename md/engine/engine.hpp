@@ -58,6 +58,9 @@ class PairForce {
   // and then the hooks zero the forces.
   virtual CoreOverlap compute(Particles& p, const NeighborList& list, const Box& box,
                               SweepHooks* hooks) const = 0;
+  // Two steps' forces in one sweep, the hooks' kicks and drifts around them (paired_sweep.hpp).
+  virtual PairedSweepOutcome compute_pair(Particles& p, const NeighborList& list, const Box& box,
+                                          PairedSweepHooks& hooks) const = 0;
   virtual const char* name() const = 0;
 };
 
@@ -105,6 +108,13 @@ class Engine {
   static constexpr std::size_t kSweptStepsFrom = 65536;
   void set_swept_steps(SweptSteps sweeping) { sweeping_ = sweeping; }
   std::int64_t swept_steps() const { return swept_steps_; }  // so far
+  // Whether swept steps without heating and books run two to a sweep (swept_pair.cpp): by
+  // default on a team of one thread, where a pair gained 1.07x to 1.14x at N = 350000; two
+  // threads gained 0.99x to 1.03x (README, performance). The bits are the same either way;
+  // tests and `bench md` choose.
+  enum class PairedSteps { kOnOneThread, kAlways, kNever };
+  void set_paired_steps(PairedSteps pairing) { pairing_ = pairing; }
+  std::int64_t paired_steps() const { return paired_steps_; }  // so far, of the swept steps
 
   // A saved engine: `particles` carry their forces, and the list is rebuilt from its reference
   // positions, so that stepping on is bitwise identical to never having stopped.
@@ -139,14 +149,17 @@ class Engine {
   // A bound on any particle's displacement since the list's last build (kick_and_drift);
   // unknown after a restore, which therefore tests every particle until the next build.
   double travelled_ = std::numeric_limits<double>::infinity();
-  // With heating, a bound on any particle's speed after the next step's first half-kick, found
-  // by the step before it (swept_step.cpp); infinite where unknown, as at each run_steps call.
+  // A bound on any particle's speed after the next step's kick (with heating its first
+  // half-kick, without it also the last step's second), found by the step before it
+  // (swept_step.cpp, swept_pair.cpp); infinite where unknown, as at each run_steps call.
   double next_speed_bound_ = std::numeric_limits<double>::infinity();
   SweptSteps sweeping_ = SweptSteps::kBySize;
   // The list's first step (the first whose forces it computed), and with adaptive_skin its census.
   std::int64_t list_first_step_ = 0;
   ListCensus list_census_;
   std::int64_t swept_steps_ = 0;
+  std::int64_t paired_steps_ = 0;
+  PairedSteps pairing_ = PairedSteps::kOnOneThread;
 
   template <bool kFriction>
   void advance();
@@ -161,7 +174,14 @@ class Engine {
   }
   template <int kKicks>
   void advance_swept_kicks();
-  bool heated_step_can_sweep() const;
+  bool pairs_steps() const;
+  // Two steps in one sweep, without heating and books, where next_step_cannot_trigger():
+  // the second step may stop as advance_swept_kicks does.
+  void advance_swept_pair();
+  // Whether next_speed_bound_ keeps every particle short of the list's trigger in the next step.
+  bool next_step_cannot_trigger() const;
+  // The largest |v + h f|^2 over the particles, in a pass of its own.
+  double largest_kicked_speed2(double h) const;
   template <bool kFriction>
   void advance_heated_swept();
   template <int kKicks, class Finish>
@@ -173,6 +193,10 @@ class Engine {
   // the last list's life and census choose.
   void rebuild_list(std::int64_t first_step);
   void compute_forces(SweepHooks* hooks = nullptr);  // into zeroed forces, unless hooked
+  // NumericalError naming the pair, r, the temperature and the remedy, if `overlap` found one.
+  void throw_if_inside_core(const CoreOverlap& overlap) const;
+  // A pair's first step met the core: the error, at that step's state (swept_pair.cpp).
+  [[noreturn]] void report_first_of_pair_in_core();
   void book_friction_work(const std::array<double, 5>& sums,
                           const std::array<double, 3>& mean_removed);
   double next_kick_friction_work() const;

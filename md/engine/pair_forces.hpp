@@ -15,6 +15,7 @@
 #include "neighbor_list.hpp"
 #include "pair_arrays.hpp"
 #include "pair_rows_avx512.hpp"
+#include "paired_sweep.hpp"
 #include "particles.hpp"
 #include "slab_sweep.hpp"
 
@@ -123,6 +124,23 @@ bool pair_rows(const PairArrays& a, const NeighborList& list, const Box& box,
   return overlap;
 }
 
+// The rows of one slab, [begin, end): adds their pair forces to both partners and returns
+// whether a pair lies inside the core.
+template <class Law>
+bool run_pair_rows(const PairArrays& a, const NeighborList& list, const Box& box,
+                   const ShellPotential& shell, const Law& law, std::size_t begin,
+                   std::size_t end) {
+#if GRANULAR_AVX512_PAIRS
+  return pair_rows_avx512(a, list, box, shell, law, begin, end);
+#else
+  return pair_rows(a, list, box, shell, law, begin, end);
+#endif
+}
+
+// Below a thousand particles a force call takes microseconds, less than waking a thread; and
+// the order of the terms does not depend on the thread count, so one thread gives the same bits.
+constexpr std::size_t kParallelForcesFrom = 1024;
+
 // Adds the pair forces to forces the caller has zeroed (the engine does it in the first
 // half-kick's pass, the last to read the old ones, and before its first force call); with
 // `hooks`, a swept step's kick, drift and finish around the rows (slab_sweep.hpp), and then the
@@ -141,16 +159,9 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
   // up by the whole phase: with 27 slabs (N = 32000, phi = 0.40) a barrier per phase left one
   // thread 5 slabs and the other 4 in each phase.
   auto rows = [&](std::size_t begin, std::size_t end) {
-#if GRANULAR_AVX512_PAIRS
-    return pair_rows_avx512(a, list, box, shell, law, begin, end);
-#else
-    return pair_rows(a, list, box, shell, law, begin, end);
-#endif
+    return run_pair_rows(a, list, box, shell, law, begin, end);
   };
-  // Below a thousand particles a force call takes microseconds, less than waking a thread; and
-  // the order of the terms does not depend on the thread count, so one thread gives the same bits.
-  constexpr std::size_t kParallelFrom = 1024;
-  const SweepOutcome swept = sweep_slabs(list.slabs(), n, rows, hooks, n >= kParallelFrom);
+  const SweepOutcome swept = sweep_slabs(list.slabs(), n, rows, hooks, n >= kParallelForcesFrom);
   CoreOverlap result;
   // A stopped sweep's forces are discarded (SweepHooks::prepare), and a pair inside the core
   // will be found again by the forces computed after the rebuild.
@@ -167,6 +178,20 @@ CoreOverlap compute_pair_forces(Particles& p, const NeighborList& list, const Bo
       }
   }
   return result;
+}
+
+// Two steps' pair forces in one sweep (paired_sweep.hpp), the hooks' kicks and drifts around
+// the rows. A pair inside the core is only flagged: the caller finds it in a force call of its
+// own, at the state of the step that met it.
+template <class Law>
+PairedSweepOutcome sweep_pair_forces(Particles& p, const NeighborList& list, const Box& box,
+                                     const ShellPotential& shell, const Law& law,
+                                     PairedSweepHooks& hooks) {
+  const PairArrays a = PairArrays::of<Law>(p);
+  auto rows = [&](std::size_t begin, std::size_t end) {
+    return run_pair_rows(a, list, box, shell, law, begin, end);
+  };
+  return sweep_slab_pairs(list.slabs(), rows, hooks, p.size() >= kParallelForcesFrom);
 }
 
 // Potential energy per particle, sum_{pairs} V / N, computed only when an observer asks.

@@ -236,6 +236,15 @@ inline double kicked_speed2(const Particles& p, double h, std::size_t begin, std
   return v2max;
 }
 
+// A bound on any particle's speed after the next kick from the largest |v + h f|^2 that
+// kicked_speed2 found, plus |mean| where the kick removes a mean velocity first. The slack
+// covers the rounding between that sum and the kick's own additions: a few ulps, far inside it.
+inline double speed_bound(double kicked_v2max, const std::array<double, 3>& mean) {
+  constexpr double kRelativeSlack = 1e-9, kAbsoluteSlack = 1e-9;
+  const double mean_speed = std::sqrt(mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]);
+  return (std::sqrt(kicked_v2max) + mean_speed) * (1.0 + kRelativeSlack) + kAbsoluteSlack;
+}
+
 // The second half-kick of a step without friction or heating, as a pass of its own.
 inline void second_half_kick(Particles& p, double h) {
   const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;

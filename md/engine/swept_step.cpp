@@ -38,14 +38,6 @@ struct alignas(64) SweepFindings {
 
 namespace {
 
-// Rounding between the bound's |v + h f| and the kick's own sums: a few ulps, far inside these.
-constexpr double kBoundRelativeSlack = 1e-9, kBoundAbsoluteSlack = 1e-9;
-
-double speed_bound(double kicked_v2max, const std::array<double, 3>& mean) {
-  const double mean_speed = std::sqrt(mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]);
-  return (std::sqrt(kicked_v2max) + mean_speed) * (1.0 + kBoundRelativeSlack) + kBoundAbsoluteSlack;
-}
-
 // The sweep's hooks: kick and drift before the rows (kKicks half-kicks, less `mean` first), and
 // finish(findings, block, begin, end) after.
 template <int kKicks, class Finish>
@@ -120,7 +112,7 @@ void Engine::advance_swept_kicks() {
   compute_forces();
 }
 
-bool Engine::heated_step_can_sweep() const {
+bool Engine::next_step_cannot_trigger() const {
   return travelled_ + physics_.dt * next_speed_bound_ < untested_distance(list_);
 }
 
@@ -128,14 +120,17 @@ void Engine::find_speed_bound(const std::array<double, 3>& mean, double step_tra
   next_speed_bound_ = std::numeric_limits<double>::infinity();
   // A step like this one would reach the trigger: the next is not swept, and needs no bound.
   if (travelled_ + step_travel >= untested_distance(list_)) return;
+  next_speed_bound_ = speed_bound(largest_kicked_speed2(0.5 * physics_.dt), mean);
+}
+
+double Engine::largest_kicked_speed2(double h) const {
   const Particles& p = particles_;
   const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;
-  const double h = 0.5 * physics_.dt;
   double v2max = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : v2max) if (n >= kParallelPassFrom)
   for (std::size_t c = 0; c < chunks; ++c)
     v2max = std::max(v2max, kicked_speed2(p, h, c * kChunk, std::min(n, (c + 1) * kChunk)));
-  next_speed_bound_ = speed_bound(v2max, mean);
+  return v2max;
 }
 
 // With heating: each block's second half-kick, noise and books in the heating's own kernel, and
@@ -159,8 +154,8 @@ void Engine::advance_heated_swept() {
     // harness of its own).
     f.kicked_v2max = std::max(f.kicked_v2max, kicked_speed2(p, h, begin, end));
   };
-  // The bound keeps every particle short of the trigger (heated_step_can_sweep): one past it is a
-  // bug here.
+  // The bound keeps every particle short of the trigger (next_step_cannot_trigger): one past it is
+  // a bug here.
   const SweepFindings found = sweep_step<1>(mean ? &*mean : nullptr, heat, /*finishes=*/true);
   if (found.drift.moved_far)
     throw std::logic_error("a heated swept step's drift took a particle past the list's trigger");

@@ -240,8 +240,11 @@ TEST(Reproducibility, HeatedStepsRemoveTheMeanInTheNextPassExactly) {
 // the same operations as the separate passes, so it gives the same bits: for each model, on 1,
 // 2 and 3 threads, over 240 steps in calls of 40 with several list builds, in which the
 // unheated sweeps stop and rebuild and the heated ones give way to the passes near each build.
-// A mutant that finishes a block before its last writer slab's rows, drifts a slab twice or
-// not at all, or sums the blocks in another order fails this.
+// Unheated, also two steps to a sweep (swept_pair.cpp) on every thread count, and one: a pair's
+// second step stops at builds, and pairs give way to single sweeps near them. A mutant that
+// finishes a block before its last writer slab's rows, drifts a slab twice or not at all, sums
+// the blocks in another order, or runs a pair's second rows before the first step's forces are
+// complete fails this.
 TEST(Reproducibility, SweptStepsGiveTheBitsOfSeparatePasses) {
   const md::Box box(std::cbrt(6000 * M_PI / 6.0 / 0.3));
   const md::Particles start = md::relaxed_lattice(6000, box, 1.0, 5, md::Physics{}, 100);
@@ -259,18 +262,32 @@ TEST(Reproducibility, SweptStepsGiveTheBitsOfSeparatePasses) {
     for (const int threads : {1, 2, 3}) {
       omp_set_num_threads(threads);
       md::Engine swept(start, box, physics), passes(start, box, physics);
+      md::Engine single(start, box, physics);  // unheated: one step to a sweep
       swept.set_swept_steps(Sweeping::kAlways);
+      swept.set_paired_steps(md::Engine::PairedSteps::kAlways);
       passes.set_swept_steps(Sweeping::kNever);
-      for (int call = 0; call < 6; ++call) swept.run_steps(40), passes.run_steps(40);
+      single.set_swept_steps(Sweeping::kAlways);
+      single.set_paired_steps(md::Engine::PairedSteps::kNever);
+      const bool unheated = model == 0 || model == 4;
+      for (int call = 0; call < 6; ++call) {
+        swept.run_steps(40), passes.run_steps(40);
+        if (unheated) single.run_steps(40);
+      }
       const std::string what = fmt::format("variant {}, {} threads", variant, threads);
       ASSERT_GT(swept.neighbor_list().builds(), 3) << what;
       EXPECT_EQ(passes.swept_steps(), 0) << what;
-      // Unheated, every step is swept; heated, all but the first of each call and those near a
+      // Unheated, every step is swept, most of them in pairs (all but the first of each call
+      // and those near a build); heated, all but the first of each call and those near a
       // build (about one in ten here).
-      if (model == 0 || model == 4) {
+      if (unheated) {
         EXPECT_EQ(swept.swept_steps(), 240) << what;
+        EXPECT_GT(swept.paired_steps(), 180) << what;
+        EXPECT_EQ(single.swept_steps(), 240) << what;
+        EXPECT_EQ(single.paired_steps(), 0) << what;
+        EXPECT_TRUE(same_bits(single.particles(), passes.particles())) << what;
       } else {
         EXPECT_GT(swept.swept_steps(), 180) << what;
+        EXPECT_EQ(swept.paired_steps(), 0) << what;
       }
       EXPECT_TRUE(same_bits(swept.particles(), passes.particles())) << what;
       EXPECT_EQ(swept.neighbor_list().skin(), passes.neighbor_list().skin()) << what;

@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "engine.hpp"
 #include "md_fixtures.hpp"
@@ -50,6 +53,44 @@ TEST(DivergentCore, AFastHeadOnCollisionStopsWithAClearError) {
     EXPECT_NE(what.find("inside the hard core"), std::string::npos) << what;
     EXPECT_NE(what.find("reduce [run] dt"), std::string::npos) << what;
     EXPECT_NE(what.find("step 1 "), std::string::npos) << what;
+  }
+}
+
+// The same collision met by a pair of steps swept as one (swept_pair.cpp), at the pair's first
+// step (from r = 1.19: 1.09 after step 1, 0.99 after step 2) and at its second (from 1.29). The
+// second step has by then kicked and drifted on from the first; the error must still name the
+// first step's state, word for word as the separate passes and the single sweeps do: the pair
+// undoes the second step's drift to rounding, far inside the six digits of r (without the undo
+// r reads 0.890027 for 0.990014). Its kick's undo is not seen here: the rows apply no force to a
+// pair inside the core, so the kick left T as it was. A wide skin (0.5), so that the speed bound
+// lets the pair run at w = 200.
+TEST(DivergentCore, APairOfSweptStepsReportsTheStepThatMetTheCore) {
+  using Sweeping = md::Engine::SweptSteps;
+  using Pairing = md::Engine::PairedSteps;
+  md::Physics physics;
+  physics.skin = 0.5;
+  for (const auto& [r0, step] : {std::pair{1.19, 2}, std::pair{1.29, 3}}) {
+    std::vector<std::string> messages;
+    for (const auto& [sweeping, pairing] : {std::pair{Sweeping::kNever, Pairing::kNever},
+                                            std::pair{Sweeping::kAlways, Pairing::kNever},
+                                            std::pair{Sweeping::kAlways, Pairing::kAlways}}) {
+      md::Engine engine(pair(r0, 200.0), md::Box(10.0), physics);
+      engine.set_swept_steps(sweeping);
+      engine.set_paired_steps(pairing);
+      try {
+        engine.run_steps(100);
+        ADD_FAILURE() << "a pair inside the core went unnoticed, from r = " << r0;
+      } catch (const md::NumericalError& e) {
+        messages.push_back(e.what());
+      }
+      EXPECT_EQ(engine.paired_steps(), pairing == Pairing::kAlways ? 2 : 0) << r0;
+    }
+    ASSERT_EQ(messages.size(), 3u);
+    EXPECT_NE(messages[0].find("step " + std::to_string(step) + " "), std::string::npos)
+        << messages[0];
+    EXPECT_NE(messages[0].find("particles 0 and 1"), std::string::npos) << messages[0];
+    EXPECT_EQ(messages[1], messages[0]);
+    EXPECT_EQ(messages[2], messages[0]);
   }
 }
 

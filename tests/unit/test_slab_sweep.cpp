@@ -17,9 +17,12 @@
 #include "engine.hpp"
 #include "initial_state.hpp"
 #include "reduction.hpp"
+#include "slab_fixtures.hpp"
 #include "slab_sweep.hpp"
 
 using namespace granular;
+using fixtures::boundaries;
+using fixtures::slab_of;
 
 namespace {
 
@@ -29,13 +32,6 @@ struct Record {
   std::vector<std::atomic<int>> prepared, rows_run, running, finished;
   std::atomic<int> violations{0};
 };
-
-std::size_t slab_of(const std::vector<std::size_t>& slab, std::size_t begin, std::size_t end) {
-  for (std::size_t s = 0; s + 1 < slab.size(); ++s)
-    if (slab[s] == begin && slab[s + 1] == end) return s;
-  ADD_FAILURE() << "rows [" << begin << ", " << end << ") are no slab";
-  return 0;
-}
 
 class RecordingHooks final : public md::SweepHooks {
  public:
@@ -69,13 +65,6 @@ class RecordingHooks final : public md::SweepHooks {
   Record& r_;
   std::size_t stop_at_;
 };
-
-// Slab boundaries of the given sizes.
-std::vector<std::size_t> boundaries(const std::vector<std::size_t>& sizes) {
-  std::vector<std::size_t> slab{0};
-  for (std::size_t s : sizes) slab.push_back(slab.back() + s);
-  return slab;
-}
 
 void sweep_and_check(const std::vector<std::size_t>& sizes, int threads, bool finishes,
                      std::size_t stop_at) {
@@ -113,15 +102,11 @@ void sweep_and_check(const std::vector<std::size_t>& sizes, int threads, bool fi
     EXPECT_EQ(r.finished[b].load(), finishes ? 1 : 0) << what << ", block " << b;
 }
 
-// Sizes against kReductionBlock = 4096: slabs far smaller and larger than a block, empty ones,
-// and a block boundary that falls inside a slab and on one.
-const std::vector<std::size_t> kSizes = {300, 5000, 0,    796,  4096, 10, 9000, 250,
-                                         0,   4096, 1200, 3300, 700,  2,  6100};
-
 }  // namespace
 
 TEST(SlabSweep, EverySlabIsPreparedOnceAndEveryBlockFinishedAfterItsWriters) {
-  for (int threads : {1, 2, 3, 4}) sweep_and_check(kSizes, threads, true, kSizes.size());
+  for (int threads : {1, 2, 3, 4})
+    sweep_and_check(fixtures::kSlabSizes, threads, true, fixtures::kSlabSizes.size());
 }
 
 TEST(SlabSweep, ThreeSlabsAndOneSlabAreSweptToo) {
@@ -136,13 +121,14 @@ TEST(SlabSweep, ThreeSlabsAndOneSlabAreSweptToo) {
 // run twice.
 TEST(SlabSweep, AStoppedSweepStillPreparesEverySlabOnce) {
   for (int threads : {1, 2, 3})
-    for (std::size_t stop_at : {std::size_t{0}, std::size_t{7}, kSizes.size() - 1})
-      sweep_and_check(kSizes, threads, false, stop_at);
+    for (std::size_t stop_at : {std::size_t{0}, std::size_t{7}, fixtures::kSlabSizes.size() - 1})
+      sweep_and_check(fixtures::kSlabSizes, threads, false, stop_at);
 }
 
 // The engine's swept steps against its separate passes, small enough for the sanitizer preset
 // (which runs the unit tier only; the full comparison is Reproducibility.SweptSteps...): a
-// heated frictional run with its books and a conservative one, on two threads, across builds.
+// heated frictional run with its books and a conservative one, two steps to a sweep, on two
+// threads, across builds.
 TEST(SlabSweep, SweptEngineStepsGiveTheBitsOfSeparatePasses) {
   const md::Box box(std::cbrt(3000 * M_PI / 6.0 / 0.3));
   const md::Particles start = md::relaxed_lattice(3000, box, 1.0, 4, md::Physics{}, 50);
@@ -152,10 +138,14 @@ TEST(SlabSweep, SweptEngineStepsGiveTheBitsOfSeparatePasses) {
     if (heated) physics.mu = 0.1, physics.xi = 0.4;
     md::Engine swept(start, box, physics), passes(start, box, physics);
     swept.set_swept_steps(md::Engine::SweptSteps::kAlways);
+    swept.set_paired_steps(md::Engine::PairedSteps::kAlways);  // unheated: two to a sweep
     passes.set_swept_steps(md::Engine::SweptSteps::kNever);
     for (int call = 0; call < 5; ++call) swept.run_steps(40), passes.run_steps(40);
     ASSERT_GT(swept.neighbor_list().builds(), 2) << heated;
     EXPECT_GT(swept.swept_steps(), 150) << heated;
+    if (!heated) {
+      EXPECT_GT(swept.paired_steps(), 150);
+    }
     EXPECT_EQ(swept.particles().x, passes.particles().x) << heated;
     EXPECT_EQ(swept.particles().vz, passes.particles().vz) << heated;
     EXPECT_EQ(swept.particles().fy, passes.particles().fy) << heated;
