@@ -50,6 +50,9 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   const bool sweeps = sizes.back() >= static_cast<double>(md::Engine::kSweptStepsFrom);
   BenchTable sweep_table(
       {"phi", "N", "model", "threads", "swept/passes", "swept/passes_min", "swept/passes_max"});
+  // There also the conservative model two steps to a sweep (the default) against one.
+  BenchTable pair_table({"phi", "N", "model", "threads", "paired/one_step", "paired/one_step_min",
+                         "paired/one_step_max"});
   // The cost a user meets: each N at the thread count `granular run` takes for it (one below
   // kOneThreadBelow, else the most timed here), against the smallest N at its own.
   BenchTable run_cost_table({"phi", "N", "model", "threads", "cost_vs_smallest_N",
@@ -89,6 +92,14 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
           TimedRun passes = runs[index(largest, m, t)];
           passes.sweeping = md::Engine::SweptSteps::kNever;
           runs.push_back(passes);
+        }
+    const std::size_t pairs_from = runs.size();  // paired then one-step, per thread count
+    if (sweeps)
+      for (std::size_t t = 0; t < thread_counts.size(); ++t)
+        for (const bool paired : {true, false}) {
+          TimedRun run = runs[index(largest, 0, t)];
+          run.paired = paired;
+          runs.push_back(run);
         }
     fmt::print(stderr, "bench md: phi {:.2f}, {} rounds of {} runs\n", phi, repeats, runs.size());
     const auto rates = interleaved_rates(runs, repeats);
@@ -135,6 +146,13 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
                              model_name(models[m]), std::to_string(thread_counts[t]),
                              fmt_ratio(r.median), fmt_ratio(r.low), fmt_ratio(r.high)});
           }
+          if (sweeps && s == largest && m == 0) {
+            const RatioSpread r =
+                ratio_spread(rates[pairs_from + 2 * t], rates[pairs_from + 2 * t + 1]);
+            pair_table.add({fmt::format("{:.2f}", phi), fmt::format("{:.0f}", sizes[s]),
+                            model_name(models[m]), std::to_string(thread_counts[t]),
+                            fmt_ratio(r.median), fmt_ratio(r.low), fmt_ratio(r.high)});
+          }
         }
   }
   if (skin.adaptive)
@@ -152,6 +170,11 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
         md::Engine::kSweptStepsFrom);
     sweep_table.print();
     sweep_table.write_csv(dir + "/md_sweep.csv");
+    fmt::print(
+        "there, two unheated steps to a sweep (swept_pair.cpp, the default) against one, the same "
+        "bits:\n");
+    pair_table.print();
+    pair_table.write_csv(dir + "/md_pairs.csv");
   }
   fmt::print(
       "cost per atom-step at the threads `granular run` takes (one below N = {}), against the "
@@ -174,7 +197,7 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
       "smallest N): medians of the ratios within each round, with their extremes; full+books: "
       "the friction's work booked, as with [observe] thermo_every)\n-> {}/md.csv, "
       "md_run_cost.csv, md_targets.csv{}\n",
-      repeats, dir, sweeps ? ", md_sweep.csv" : "");
+      repeats, dir, sweeps ? ", md_sweep.csv, md_pairs.csv" : "");
   return 0;
 }
 
