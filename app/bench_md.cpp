@@ -50,7 +50,8 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   const bool sweeps = sizes.back() >= static_cast<double>(md::Engine::kSweptStepsFrom);
   BenchTable sweep_table(
       {"phi", "N", "model", "threads", "swept/passes", "swept/passes_min", "swept/passes_max"});
-  // There also the conservative model two steps to a sweep (the default) against one.
+  // There also the conservative model two steps to a sweep against one, on each thread count
+  // (by default pairs run on one thread only: Engine::PairedSteps).
   BenchTable pair_table({"phi", "N", "model", "threads", "paired/one_step", "paired/one_step_min",
                          "paired/one_step_max"});
   // The cost a user meets: each N at the thread count `granular run` takes for it (one below
@@ -96,9 +97,9 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
     const std::size_t pairs_from = runs.size();  // paired then one-step, per thread count
     if (sweeps)
       for (std::size_t t = 0; t < thread_counts.size(); ++t)
-        for (const bool paired : {true, false}) {
+        for (auto pairing : {md::Engine::PairedSteps::kAlways, md::Engine::PairedSteps::kNever}) {
           TimedRun run = runs[index(largest, 0, t)];
-          run.paired = paired;
+          run.pairing = pairing;
           runs.push_back(run);
         }
     fmt::print(stderr, "bench md: phi {:.2f}, {} rounds of {} runs\n", phi, repeats, runs.size());
@@ -171,8 +172,8 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
     sweep_table.print();
     sweep_table.write_csv(dir + "/md_sweep.csv");
     fmt::print(
-        "there, two unheated steps to a sweep (swept_pair.cpp, the default) against one, the same "
-        "bits:\n");
+        "there, two unheated steps to a sweep (swept_pair.cpp; the default on one thread) against "
+        "one, the same bits:\n");
     pair_table.print();
     pair_table.write_csv(dir + "/md_pairs.csv");
   }

@@ -47,7 +47,7 @@ std::vector<std::vector<double>> interleaved_rates(const std::vector<TimedRun>& 
       omp_set_num_threads(run.threads);
       md::Engine engine(*run.start, *run.box, run.physics);
       engine.set_swept_steps(run.sweeping);
-      engine.set_paired_steps(run.paired);
+      engine.set_paired_steps(run.pairing);
       engine.run_steps(10);  // first rebuilds and page faults out of the timing
       const double s = seconds_of([&] { engine.run_steps(run.steps); });
       rates[i].push_back(static_cast<double>(run.start->size()) * run.steps / s);

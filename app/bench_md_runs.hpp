@@ -26,7 +26,7 @@ struct TimedRun {
   int threads;
   int steps;
   md::Engine::SweptSteps sweeping = md::Engine::SweptSteps::kBySize;
-  bool paired = true;  // Engine::set_paired_steps
+  md::Engine::PairedSteps pairing = md::Engine::PairedSteps::kOnOneThread;
 };
 
 // Atom-steps per second of each run in each of `rounds` rounds: rates[run][round]. The runs take

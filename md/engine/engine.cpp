@@ -156,7 +156,7 @@ void Engine::advance_fusing_kicks(std::int64_t n) {
     // build, without the bound's pass at each.
     std::int64_t unpaired_after_build = -1;
     for (std::int64_t k = 1; k < n;) {
-      if (pairs_steps_ && n - k >= 2 && list_.builds() != unpaired_after_build) {
+      if (pairs_steps() && n - k >= 2 && list_.builds() != unpaired_after_build) {
         if (!std::isfinite(next_speed_bound_))  // after a build, and at the call's first pair
           next_speed_bound_ = speed_bound(largest_kicked_speed2(dt), {0.0, 0.0, 0.0});
         if (next_step_cannot_trigger()) {

@@ -108,11 +108,12 @@ class Engine {
   static constexpr std::size_t kSweptStepsFrom = 65536;
   void set_swept_steps(SweptSteps sweeping) { sweeping_ = sweeping; }
   std::int64_t swept_steps() const { return swept_steps_; }  // so far
-  // Whether swept steps without heating and books run two to a sweep (swept_pair.cpp), as
-  // they do by default: at N = 350000 a pair gained 1.04x to 1.14x on one thread and 0.99x to
-  // 1.05x on two (README, performance). The bits are the same either way; tests and `bench md`
-  // choose.
-  void set_paired_steps(bool pairs) { pairs_steps_ = pairs; }
+  // Whether swept steps without heating and books run two to a sweep (swept_pair.cpp): by
+  // default on a team of one thread, where a pair gained 0.98x to 1.14x at N = 350000 (1.10x
+  // to 1.14x at phi 0.40), and not on more, where two threads measured 0.93x to 1.05x (README,
+  // performance). The bits are the same either way; tests and `bench md` choose.
+  enum class PairedSteps { kOnOneThread, kAlways, kNever };
+  void set_paired_steps(PairedSteps pairing) { pairing_ = pairing; }
   std::int64_t paired_steps() const { return paired_steps_; }  // so far, of the swept steps
 
   // A saved engine: `particles` carry their forces, and the list is rebuilt from its reference
@@ -158,7 +159,7 @@ class Engine {
   ListCensus list_census_;
   std::int64_t swept_steps_ = 0;
   std::int64_t paired_steps_ = 0;
-  bool pairs_steps_ = true;
+  PairedSteps pairing_ = PairedSteps::kOnOneThread;
 
   template <bool kFriction>
   void advance();
@@ -173,6 +174,7 @@ class Engine {
   }
   template <int kKicks>
   void advance_swept_kicks();
+  bool pairs_steps() const;
   // Two steps in one sweep, without heating and books, where next_step_cannot_trigger():
   // the second step may stop as advance_swept_kicks does.
   void advance_swept_pair();

@@ -65,6 +65,11 @@ class PairHooks final : public PairedSweepHooks {
 
 }  // namespace
 
+bool Engine::pairs_steps() const {
+  return pairing_ == PairedSteps::kAlways ||
+         (pairing_ == PairedSteps::kOnOneThread && omp_get_max_threads() == 1);
+}
+
 void Engine::advance_swept_pair() {
   const double dt = physics_.dt, start = travelled_;
   const double bound2 = next_speed_bound_ * next_speed_bound_;

@@ -264,10 +264,10 @@ TEST(Reproducibility, SweptStepsGiveTheBitsOfSeparatePasses) {
       md::Engine swept(start, box, physics), passes(start, box, physics);
       md::Engine single(start, box, physics);  // unheated: one step to a sweep
       swept.set_swept_steps(Sweeping::kAlways);
-      swept.set_paired_steps(true);  // the default, named
+      swept.set_paired_steps(md::Engine::PairedSteps::kAlways);
       passes.set_swept_steps(Sweeping::kNever);
       single.set_swept_steps(Sweeping::kAlways);
-      single.set_paired_steps(false);
+      single.set_paired_steps(md::Engine::PairedSteps::kNever);
       const bool unheated = model == 0 || model == 4;
       for (int call = 0; call < 6; ++call) {
         swept.run_steps(40), passes.run_steps(40);

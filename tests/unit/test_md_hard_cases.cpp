@@ -66,23 +66,24 @@ TEST(DivergentCore, AFastHeadOnCollisionStopsWithAClearError) {
 // lets the pair run at w = 200.
 TEST(DivergentCore, APairOfSweptStepsReportsTheStepThatMetTheCore) {
   using Sweeping = md::Engine::SweptSteps;
+  using Pairing = md::Engine::PairedSteps;
   md::Physics physics;
   physics.skin = 0.5;
   for (const auto& [r0, step] : {std::pair{1.19, 2}, std::pair{1.29, 3}}) {
     std::vector<std::string> messages;
-    for (const auto& [sweeping, paired] :
-         {std::pair{Sweeping::kNever, false}, std::pair{Sweeping::kAlways, false},
-          std::pair{Sweeping::kAlways, true}}) {
+    for (const auto& [sweeping, pairing] : {std::pair{Sweeping::kNever, Pairing::kNever},
+                                            std::pair{Sweeping::kAlways, Pairing::kNever},
+                                            std::pair{Sweeping::kAlways, Pairing::kAlways}}) {
       md::Engine engine(pair(r0, 200.0), md::Box(10.0), physics);
       engine.set_swept_steps(sweeping);
-      engine.set_paired_steps(paired);
+      engine.set_paired_steps(pairing);
       try {
         engine.run_steps(100);
         ADD_FAILURE() << "a pair inside the core went unnoticed, from r = " << r0;
       } catch (const md::NumericalError& e) {
         messages.push_back(e.what());
       }
-      EXPECT_EQ(engine.paired_steps(), paired ? 2 : 0) << r0;
+      EXPECT_EQ(engine.paired_steps(), pairing == Pairing::kAlways ? 2 : 0) << r0;
     }
     ASSERT_EQ(messages.size(), 3u);
     EXPECT_NE(messages[0].find("step " + std::to_string(step) + " "), std::string::npos)

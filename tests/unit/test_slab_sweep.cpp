@@ -138,6 +138,7 @@ TEST(SlabSweep, SweptEngineStepsGiveTheBitsOfSeparatePasses) {
     if (heated) physics.mu = 0.1, physics.xi = 0.4;
     md::Engine swept(start, box, physics), passes(start, box, physics);
     swept.set_swept_steps(md::Engine::SweptSteps::kAlways);
+    swept.set_paired_steps(md::Engine::PairedSteps::kAlways);  // unheated: two to a sweep
     passes.set_swept_steps(md::Engine::SweptSteps::kNever);
     for (int call = 0; call < 5; ++call) swept.run_steps(40), passes.run_steps(40);
     ASSERT_GT(swept.neighbor_list().builds(), 2) << heated;
