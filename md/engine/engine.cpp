@@ -185,8 +185,13 @@ void Engine::advance_fusing_kicks(std::int64_t n) {
 
 template <bool kFriction>
 void Engine::advance() {
-  if (heating_ && sweeps_steps() && next_step_cannot_trigger())
-    return advance_heated_swept<kFriction>();
+  // These steps finish blocks in their sweep (the heating, or the books' second half-kick), so
+  // a sweep cannot stop: it runs only where the speed bound keeps every particle short of the
+  // trigger (swept_step.cpp). Unheated steps without books go to advance_fusing_kicks.
+  if (sweeps_steps() && next_step_cannot_trigger()) {
+    if (heating_) return advance_heated_swept<kFriction>();
+    if constexpr (kFriction) return advance_booked_swept();
+  }
   const double dt = physics_.dt, half = 0.5 * dt;
   if constexpr (kFriction) book_first_kick_friction_work();
   // The last step's heating left its mean velocity to this pass (heating.hpp).
@@ -211,15 +216,10 @@ void Engine::advance() {
     // from, and the total friction force.
     const auto sums = deterministic_range_sum<5>(
         p.size(), [&](std::size_t begin, std::size_t end, std::array<double, 5>& acc) {
-          for (std::size_t c = begin; c < end; c += kChunk) {
-            const std::size_t c_end = std::min(end, c + kChunk);
-            add_friction_power<false>(p, half, c, c_end, acc.data());
-            half_kick(p, half, c, c_end);
-            add_friction_power<true>(p, half, c, c_end, acc.data() + 1);
-            zero_friction_parts(p, c, c_end);  // read for the last time (Particles::ffx)
-          }
+          second_half_kick_with_books(p, half, begin, end, acc);
         });
     book_friction_work(sums, {0.0, 0.0, 0.0});
+    if (sweeps_steps()) find_speed_bound({0.0, 0.0, 0.0}, step_travel);  // so the next may be swept
   } else {  // run_steps gives unheated engines without books to advance_fusing_kicks instead
     second_half_kick(p, half);
   }

@@ -184,6 +184,8 @@ class Engine {
   double largest_kicked_speed2(double h) const;
   template <bool kFriction>
   void advance_heated_swept();
+  // Without heating, with the books: each block's second half-kick and books in the sweep.
+  void advance_booked_swept();
   template <int kKicks, class Finish>
   SweepFindings sweep_step(const std::array<double, 3>* mean, Finish& finish, bool finishes);
   // The bound's pass after a heated step that was not swept: the largest |v + h f|, plus |mean|;

@@ -245,6 +245,22 @@ inline double speed_bound(double kicked_v2max, const std::array<double, 3>& mean
   return (std::sqrt(kicked_v2max) + mean_speed) * (1.0 + kRelativeSlack) + kAbsoluteSlack;
 }
 
+// The second half-kick of an unheated step with the friction's books, on [begin, end), chunk by
+// chunk: the power at the velocities it starts from (acc[0]), the kick, then the power at the
+// velocities the next kick starts from and the total friction force (acc[1..4]); the friction
+// parts zeroed as they are read for the last time (Particles::ffx). Engine::book_friction_work
+// takes the sums.
+inline void second_half_kick_with_books(Particles& p, double h, std::size_t begin, std::size_t end,
+                                        std::array<double, 5>& acc) {
+  for (std::size_t c = begin; c < end; c += kChunk) {
+    const std::size_t c_end = std::min(end, c + kChunk);
+    add_friction_power<false>(p, h, c, c_end, acc.data());
+    half_kick(p, h, c, c_end);
+    add_friction_power<true>(p, h, c, c_end, acc.data() + 1);
+    zero_friction_parts(p, c, c_end);
+  }
+}
+
 // The second half-kick of a step without friction or heating, as a pass of its own.
 inline void second_half_kick(Particles& p, double h) {
   const std::size_t n = p.size(), chunks = (n + kChunk - 1) / kChunk;

@@ -169,6 +169,30 @@ void Engine::advance_heated_swept() {
   next_speed_bound_ = speed_bound(found.kicked_v2max, pass.mean);
 }
 
+// Without heating, with the books: each block's second half-kick and the friction's sums in the
+// books' own loop, the sums in the block's slot, added in block order once all are done, as in
+// the books' pass (deterministic_range_sum's blocks).
+void Engine::advance_booked_swept() {
+  const double h = 0.5 * physics_.dt;
+  Particles& p = particles_;
+  book_first_kick_friction_work();
+  ++step_;
+  const std::size_t blocks = (p.size() + kReductionBlock - 1) / kReductionBlock;
+  std::vector<std::array<double, 5>> partial(blocks);
+  auto books = [&](SweepFindings& f, std::size_t block, std::size_t begin, std::size_t end) {
+    second_half_kick_with_books(p, h, begin, end, partial[block]);
+    f.kicked_v2max = std::max(f.kicked_v2max, kicked_speed2(p, h, begin, end));
+  };
+  const SweepFindings found = sweep_step<1>(nullptr, books, /*finishes=*/true);
+  if (found.drift.moved_far)
+    throw std::logic_error("a booked swept step's drift took a particle past the list's trigger");
+  std::array<double, 5> sums{};
+  for (const auto& block : partial)
+    for (std::size_t k = 0; k < 5; ++k) sums[k] += block[k];
+  book_friction_work(sums, {0.0, 0.0, 0.0});
+  next_speed_bound_ = speed_bound(found.kicked_v2max, {0.0, 0.0, 0.0});
+}
+
 template void Engine::advance_swept_kicks<1>();
 template void Engine::advance_swept_kicks<2>();
 template void Engine::advance_heated_swept<true>();

@@ -250,14 +250,16 @@ TEST(Reproducibility, SweptStepsGiveTheBitsOfSeparatePasses) {
   const md::Particles start = md::relaxed_lattice(6000, box, 1.0, 5, md::Physics{}, 100);
   using Sweeping = md::Engine::SweptSteps;
   // Conservative; frictional free cooling, unbooked (swept like the conservative model); heated;
-  // heated with friction; with the friction's books; and the first and the last with an adaptive
-  // skin (models 5 and 6), whose choice must see the same list lives on both paths.
-  for (const int variant : {0, 4, 1, 2, 3, 5, 6}) {
+  // heated with friction; with the friction's books; frictional free cooling with the books
+  // (model 7, its blocks finished in the sweep like the heated ones'); and the first and the
+  // heated booked one with an adaptive skin (models 5 and 6), whose choice must see the same list
+  // lives on both paths.
+  for (const int variant : {0, 4, 1, 2, 3, 7, 5, 6}) {
     const int model = variant == 5 ? 0 : variant == 6 ? 3 : variant;
     md::Physics physics;
     if (model >= 1 && model <= 3) physics.xi = 0.4;
     if (model >= 2) physics.mu = 0.1;
-    physics.book_friction_work = model == 3;
+    physics.book_friction_work = model == 3 || model == 7;
     physics.adaptive_skin = variant >= 5;
     for (const int threads : {1, 2, 3}) {
       omp_set_num_threads(threads);
@@ -276,9 +278,9 @@ TEST(Reproducibility, SweptStepsGiveTheBitsOfSeparatePasses) {
       const std::string what = fmt::format("variant {}, {} threads", variant, threads);
       ASSERT_GT(swept.neighbor_list().builds(), 3) << what;
       EXPECT_EQ(passes.swept_steps(), 0) << what;
-      // Unheated, every step is swept, most of them in pairs (all but the first of each call
-      // and those near a build); heated, all but the first of each call and those near a
-      // build (about one in ten here).
+      // Unheated without books, every step is swept, most of them in pairs (all but the first
+      // of each call and those near a build); heated or booked, all but the first of each call
+      // and those near a build (about one in ten here).
       if (unheated) {
         EXPECT_EQ(swept.swept_steps(), 240) << what;
         EXPECT_GT(swept.paired_steps(), 180) << what;
@@ -296,7 +298,7 @@ TEST(Reproducibility, SweptStepsGiveTheBitsOfSeparatePasses) {
       }
       EXPECT_EQ(swept.particles().fx, passes.particles().fx) << what;
       EXPECT_EQ(swept.heating_work(), passes.heating_work()) << what;
-      if (model == 3) {
+      if (physics.books_friction_work()) {
         EXPECT_EQ(swept.friction_work(), passes.friction_work()) << what;
       }
     }

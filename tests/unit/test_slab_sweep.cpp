@@ -127,30 +127,31 @@ TEST(SlabSweep, AStoppedSweepStillPreparesEverySlabOnce) {
 
 // The engine's swept steps against its separate passes, small enough for the sanitizer preset
 // (which runs the unit tier only; the full comparison is Reproducibility.SweptSteps...): a
-// heated frictional run with its books and a conservative one, two steps to a sweep, on two
+// heated frictional run with its books, a frictional free cooling with its books (blocks
+// finished in the sweep, as with heating) and a conservative run two steps to a sweep, on two
 // threads, across builds.
 TEST(SlabSweep, SweptEngineStepsGiveTheBitsOfSeparatePasses) {
   const md::Box box(std::cbrt(3000 * M_PI / 6.0 / 0.3));
   const md::Particles start = md::relaxed_lattice(3000, box, 1.0, 4, md::Physics{}, 50);
   omp_set_num_threads(2);
-  for (const bool heated : {true, false}) {
+  enum { kHeatedBooked, kCoolingBooked, kConservative };
+  for (const int model : {kHeatedBooked, kCoolingBooked, kConservative}) {
     md::Physics physics;
-    if (heated) physics.mu = 0.1, physics.xi = 0.4;
+    if (model != kConservative) physics.mu = 0.1;
+    if (model == kHeatedBooked) physics.xi = 0.4;
     md::Engine swept(start, box, physics), passes(start, box, physics);
     swept.set_swept_steps(md::Engine::SweptSteps::kAlways);
     swept.set_paired_steps(md::Engine::PairedSteps::kAlways);  // unheated: two to a sweep
     passes.set_swept_steps(md::Engine::SweptSteps::kNever);
     for (int call = 0; call < 5; ++call) swept.run_steps(40), passes.run_steps(40);
-    ASSERT_GT(swept.neighbor_list().builds(), 2) << heated;
-    EXPECT_GT(swept.swept_steps(), 150) << heated;
-    if (!heated) {
-      EXPECT_GT(swept.paired_steps(), 150);
-    }
-    EXPECT_EQ(swept.particles().x, passes.particles().x) << heated;
-    EXPECT_EQ(swept.particles().vz, passes.particles().vz) << heated;
-    EXPECT_EQ(swept.particles().fy, passes.particles().fy) << heated;
-    if (heated) {
-      EXPECT_EQ(swept.friction_work(), passes.friction_work());
+    ASSERT_GT(swept.neighbor_list().builds(), 2) << model;
+    EXPECT_GT(swept.swept_steps(), 150) << model;
+    EXPECT_EQ(swept.paired_steps() > 150, model == kConservative) << model;
+    EXPECT_EQ(swept.particles().x, passes.particles().x) << model;
+    EXPECT_EQ(swept.particles().vz, passes.particles().vz) << model;
+    EXPECT_EQ(swept.particles().fy, passes.particles().fy) << model;
+    if (model != kConservative) {
+      EXPECT_EQ(swept.friction_work(), passes.friction_work()) << model;
     }
   }
 }
