@@ -109,8 +109,8 @@ class Engine {
   void set_swept_steps(SweptSteps sweeping) { sweeping_ = sweeping; }
   std::int64_t swept_steps() const { return swept_steps_; }  // so far
   // Whether swept steps without heating and books run two to a sweep (swept_pair.cpp): by
-  // default on a team of one thread, where a pair gained 0.98x to 1.14x at N = 350000 (1.10x
-  // to 1.14x at phi 0.40), and not on more, where two threads measured 0.93x to 1.05x (README,
+  // default on a team of one thread, where a pair gained 0.98x to 1.15x at N = 350000 (1.09x
+  // to 1.15x at phi 0.40), and not on more, where two threads measured 0.93x to 1.05x (README,
   // performance). The bits are the same either way; tests and `bench md` choose.
   enum class PairedSteps { kOnOneThread, kAlways, kNever };
   void set_paired_steps(PairedSteps pairing) { pairing_ = pairing; }
