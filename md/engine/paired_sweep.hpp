@@ -88,12 +88,7 @@ PairedSweepOutcome sweep_slab_pairs(const std::vector<std::size_t>& slab, Rows&&
       if (!hooks.prepare(1, t, slab[q], slab[q + 1])) stop.store(1, std::memory_order_release);
       prepared1[q].store(1, std::memory_order_release);
     };
-    std::vector<std::size_t> shared;  // this run's slabs that other threads' rows reach
-    for (std::size_t q : {first, slabs - 1}) {
-      bool reached = false;
-      if (mine(q)) for_each_writing_slab(q, slabs, [&](std::size_t w) { reached |= !mine(w); });
-      if (reached && (shared.empty() || shared.back() != q)) shared.push_back(q);
-    }
+    const std::vector<std::size_t> shared = slabs_reached_from_other_runs(first, last, slabs);
     auto rows1 = [&](std::size_t s) {  // after its prepares; none after a stop
       if (stopped()) return;
       if (rows(slab[s], slab[s + 1])) flagged1.store(1, std::memory_order_relaxed);

@@ -12,6 +12,16 @@ namespace granular::md {
 
 inline constexpr std::size_t kReductionBlock = 4096;
 
+// The blocks' partial sums added in block order: the step that makes a sum independent of
+// which thread summed which block.
+template <std::size_t K>
+std::array<double, K> sum_in_block_order(const std::vector<std::array<double, K>>& partial) {
+  std::array<double, K> total{};
+  for (const auto& p : partial)
+    for (std::size_t k = 0; k < K; ++k) total[k] += p[k];
+  return total;
+}
+
 // f(begin, end, acc) adds the contributions of particles [begin, end) into acc[0..K), in order;
 // the ranges are the fixed blocks, so a kernel may work on several particles at a time.
 template <std::size_t K, class F>
@@ -24,10 +34,7 @@ std::array<double, K> deterministic_range_sum(std::size_t n, F&& f) {
     f(b * kReductionBlock, std::min(n, (b + 1) * kReductionBlock), acc);
     partial[b] = acc;
   }
-  std::array<double, K> total{};
-  for (const auto& p : partial)
-    for (std::size_t k = 0; k < K; ++k) total[k] += p[k];
-  return total;
+  return sum_in_block_order(partial);
 }
 
 // f(i, acc) adds particle i's contributions into acc[0..K).

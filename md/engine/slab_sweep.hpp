@@ -116,6 +116,21 @@ void for_each_writing_slab(std::size_t k, std::size_t slabs, Visit&& visit) {
   if (k == slabs - 1 && slabs > 2) visit(std::size_t{0});
 }
 
+// The slabs of the run [first, last) that rows of other threads' runs reach
+// (for_each_writing_slab): its first slab, reached from the run before, and the last slab of
+// all, reached by slab 0's rows. A sweep prepares them first, since other threads wait for them.
+inline std::vector<std::size_t> slabs_reached_from_other_runs(std::size_t first, std::size_t last,
+                                                              std::size_t slabs) {
+  auto mine = [&](std::size_t q) { return first <= q && q < last; };
+  std::vector<std::size_t> reached;
+  for (std::size_t q : {first, slabs - 1}) {
+    bool other = false;
+    if (mine(q)) for_each_writing_slab(q, slabs, [&](std::size_t w) { other |= !mine(w); });
+    if (other && (reached.empty() || reached.back() != q)) reached.push_back(q);
+  }
+  return reached;
+}
+
 // What a swept step does around the pair loop. Both are called on the thread that sweeps, with
 // its number in the team.
 class SweepHooks {
@@ -188,13 +203,8 @@ SweepOutcome sweep_slabs(const std::vector<std::size_t>& slab, std::size_t n, Ro
       if (!hooks->prepare(t, slab[q], slab[q + 1])) stop.store(1, std::memory_order_release);
       prepared[q].store(1, std::memory_order_release);
     };
-    if (hooks) {  // first the slabs that other threads' rows reach, which never wait themselves
-      for (std::size_t q : {first, slabs - 1}) {
-        bool shared = false;
-        if (mine(q)) for_each_writing_slab(q, slabs, [&](std::size_t w) { shared |= !mine(w); });
-        if (shared) prepare(q);
-      }
-    }
+    if (hooks)  // first the slabs that other threads' rows reach, which never wait themselves
+      for (std::size_t q : slabs_reached_from_other_runs(first, last, slabs)) prepare(q);
     auto stopped = [&] { return stop.load(std::memory_order_acquire) != 0; };
     auto run = [&](std::size_t s) {
       for_each_earlier_conflict(s, slabs, [&](std::size_t q) { wait_until_done(done[q], &stop); });

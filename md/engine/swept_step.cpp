@@ -159,10 +159,8 @@ void Engine::advance_heated_swept() {
   const SweepFindings found = sweep_step<1>(mean ? &*mean : nullptr, heat, /*finishes=*/true);
   if (found.drift.moved_far)
     throw std::logic_error("a heated swept step's drift took a particle past the list's trigger");
-  std::array<double, kSums> sums{};
-  for (const auto& block : partial)
-    for (std::size_t k = 0; k < kSums; ++k) sums[k] += block[k];
-  const auto pass = heating_->finish_pass<(kFriction ? 5 : 0)>(p.size(), sums);
+  const auto pass =
+      heating_->finish_pass<(kFriction ? 5 : 0)>(p.size(), sum_in_block_order(partial));
   heating_work_ += pass.energy_added;
   mean_to_remove_ = pass.mean;
   if constexpr (kFriction) book_friction_work(pass.extra, pass.mean);
@@ -186,10 +184,7 @@ void Engine::advance_booked_swept() {
   const SweepFindings found = sweep_step<1>(nullptr, books, /*finishes=*/true);
   if (found.drift.moved_far)
     throw std::logic_error("a booked swept step's drift took a particle past the list's trigger");
-  std::array<double, 5> sums{};
-  for (const auto& block : partial)
-    for (std::size_t k = 0; k < 5; ++k) sums[k] += block[k];
-  book_friction_work(sums, {0.0, 0.0, 0.0});
+  book_friction_work(sum_in_block_order(partial), {0.0, 0.0, 0.0});
   next_speed_bound_ = speed_bound(found.kicked_v2max, {0.0, 0.0, 0.0});
 }
 
