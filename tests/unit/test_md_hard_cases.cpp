@@ -35,6 +35,18 @@ double relative(const md::Particles& p, int a) {
   return a == 0 ? p.vx[i] - p.vx[j] : p.vy[i] - p.vy[j];
 }
 
+// The particles in tag order (the engine re-orders slots at each build).
+md::Particles in_tag_order(const md::Particles& p) {
+  md::Particles sorted(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto t = static_cast<std::size_t>(p.tag[i]);
+    sorted.tag[t] = p.tag[i];
+    sorted.x[t] = p.x[i], sorted.y[t] = p.y[i], sorted.z[t] = p.z[i];
+    sorted.vx[t] = p.vx[i], sorted.vy[t] = p.vy[i], sorted.vz[t] = p.vz[i];
+  }
+  return sorted;
+}
+
 }  // namespace
 
 // A head-on pair reaches closest approach where V(r_c) = (m/4) w^2 (reduced mass m/2). At
@@ -59,22 +71,33 @@ TEST(DivergentCore, AFastHeadOnCollisionStopsWithAClearError) {
 // The same collision met by a pair of steps swept as one (swept_pair.cpp), at the pair's first
 // step (from r = 1.19: 1.09 after step 1, 0.99 after step 2) and at its second (from 1.29). The
 // second step has by then kicked and drifted on from the first; the error must still name the
-// first step's state, word for word as the separate passes and the single sweeps do: the pair
-// undoes the second step's drift to rounding, far inside the six digits of r (without the undo
-// r reads 0.890027 for 0.990014). Its kick's undo is not seen here: the rows apply no force to a
-// pair inside the core, so the kick left T as it was. A wide skin (0.5), so that the speed bound
-// lets the pair run at w = 200.
+// first step's state, word for word as the separate passes and the single sweeps do, and leave
+// that state behind: the pair undoes the second step's drift and kick to rounding. A third
+// particle at rest beside particle 0, in its shell (r = 1.05 to 1.061 over the three steps),
+// makes the kick's undo visible: without it particle 2's vy is off by 2 h |f_y| = 0.259
+// (measured), and without the drift's undo r reads 0.890027 for 0.990014. The undo recomputes
+// the first step's forces from positions restored to rounding (x - dt v, |x| ~ 5): here every
+// coordinate and velocity came back to the bit, and the tolerance 1e-9 allows the rounding
+// (~1e-13 of |f| ~ 800 times 2 h) with room, far below 0.259. A wide skin (0.5), so that the
+// speed bound lets the pair run at w = 200.
 TEST(DivergentCore, APairOfSweptStepsReportsTheStepThatMetTheCore) {
   using Sweeping = md::Engine::SweptSteps;
   using Pairing = md::Engine::PairedSteps;
   md::Physics physics;
   physics.skin = 0.5;
   for (const auto& [r0, step] : {std::pair{1.19, 2}, std::pair{1.29, 3}}) {
+    const md::Particles head_on = pair(r0, 200.0);
+    md::Particles start(3);  // the head-on pair, and the spectator at rest
+    start.x = {head_on.x[0], head_on.x[1], 5.0};
+    start.y = {head_on.y[0], head_on.y[1], 6.05};
+    start.z = {head_on.z[0], head_on.z[1], 5.0};
+    start.vx = {head_on.vx[0], head_on.vx[1], 0.0};
     std::vector<std::string> messages;
+    std::vector<md::Particles> left;  // the state each engine leaves, in tag order
     for (const auto& [sweeping, pairing] : {std::pair{Sweeping::kNever, Pairing::kNever},
                                             std::pair{Sweeping::kAlways, Pairing::kNever},
                                             std::pair{Sweeping::kAlways, Pairing::kAlways}}) {
-      md::Engine engine(pair(r0, 200.0), md::Box(10.0), physics);
+      md::Engine engine(start, md::Box(10.0), physics);
       engine.set_swept_steps(sweeping);
       engine.set_paired_steps(pairing);
       try {
@@ -84,6 +107,7 @@ TEST(DivergentCore, APairOfSweptStepsReportsTheStepThatMetTheCore) {
         messages.push_back(e.what());
       }
       EXPECT_EQ(engine.paired_steps(), pairing == Pairing::kAlways ? 2 : 0) << r0;
+      left.push_back(in_tag_order(engine.particles()));
     }
     ASSERT_EQ(messages.size(), 3u);
     EXPECT_NE(messages[0].find("step " + std::to_string(step) + " "), std::string::npos)
@@ -91,6 +115,15 @@ TEST(DivergentCore, APairOfSweptStepsReportsTheStepThatMetTheCore) {
     EXPECT_NE(messages[0].find("particles 0 and 1"), std::string::npos) << messages[0];
     EXPECT_EQ(messages[1], messages[0]);
     EXPECT_EQ(messages[2], messages[0]);
+    EXPECT_GT(std::abs(left[0].vy[2]), 0.1) << "the spectator must feel the shell's force";
+    for (std::size_t k = 1; k < left.size(); ++k)
+      for (std::size_t i = 0; i < 3; ++i) {
+        const auto where = ::testing::Message() << "r0 " << r0 << ", engine " << k << ", tag " << i;
+        EXPECT_NEAR(left[k].x[i], left[0].x[i], 1e-9) << where;
+        EXPECT_NEAR(left[k].y[i], left[0].y[i], 1e-9) << where;
+        EXPECT_NEAR(left[k].vx[i], left[0].vx[i], 1e-9) << where;
+        EXPECT_NEAR(left[k].vy[i], left[0].vy[i], 1e-9) << where;
+      }
   }
 }
 
