@@ -102,6 +102,24 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
           run.pairing = pairing;
           runs.push_back(run);
         }
+    // And frictional free cooling with its books, swept then with passes, per thread count: the
+    // other way a step finishes blocks in its sweep (Engine::advance_booked_swept).
+    const std::size_t cooling_from = runs.size();
+    if (sweeps) {
+      md::Physics cooling = model_physics(Model::kCoolingBooked, 0.0005, skin.first);
+      if (skin.adaptive) {
+        cooling.skin = settled_skin(starts[largest], boxes[largest], cooling);
+        cooling.adaptive_skin = true;
+      }
+      for (int t : thread_counts)
+        for (auto sweeping : {md::Engine::SweptSteps::kBySize, md::Engine::SweptSteps::kNever}) {
+          TimedRun run = runs[index(largest, 0, 0)];
+          run.physics = cooling;
+          run.threads = t;
+          run.sweeping = sweeping;
+          runs.push_back(run);
+        }
+    }
     fmt::print(stderr, "bench md: phi {:.2f}, {} rounds of {} runs\n", phi, repeats, runs.size());
     const auto rates = interleaved_rates(runs, repeats);
     for (std::size_t s = 0; s < sizes.size(); ++s)
@@ -155,6 +173,13 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
                             fmt_ratio(r.median), fmt_ratio(r.low), fmt_ratio(r.high)});
           }
         }
+    for (std::size_t t = 0; sweeps && t < thread_counts.size(); ++t) {
+      const RatioSpread r =
+          ratio_spread(rates[cooling_from + 2 * t], rates[cooling_from + 2 * t + 1]);
+      sweep_table.add({fmt::format("{:.2f}", phi), fmt::format("{:.0f}", sizes[largest]),
+                       model_name(Model::kCoolingBooked), std::to_string(thread_counts[t]),
+                       fmt_ratio(r.median), fmt_ratio(r.low), fmt_ratio(r.high)});
+    }
   }
   if (skin.adaptive)
     fmt::print(

@@ -20,6 +20,8 @@ const char* model_name(Model m) {
       return "full";
     case Model::kFullBooked:
       return "full+books";
+    case Model::kCoolingBooked:
+      return "cooling+books";
   }
   return "";
 }
@@ -32,8 +34,9 @@ md::Physics model_physics(Model model, double dt, double skin) {
   md::Physics ph;
   ph.dt = dt;
   ph.skin = skin;
-  if (model != Model::kConservative) ph.mu = 0.1, ph.xi = 0.25;
-  ph.book_friction_work = model == Model::kFullBooked;
+  if (model != Model::kConservative) ph.mu = 0.1;
+  if (model == Model::kFull || model == Model::kFullBooked) ph.xi = 0.25;
+  ph.book_friction_work = model == Model::kFullBooked || model == Model::kCoolingBooked;
   return ph;
 }
 

@@ -9,8 +9,10 @@
 namespace granular::app {
 
 // The conservative model (mu = 0, no heating), the full model (friction and heating), and the
-// full model with the friction's work booked, as a scene that names thermo runs it.
-enum class Model { kConservative, kFull, kFullBooked };
+// full model with the friction's work booked, as a scene that names thermo runs it; and
+// frictional free cooling with the books (the paper's cooling runs, without heating), which
+// `bench md` times at its largest N only, swept against the passes.
+enum class Model { kConservative, kFull, kFullBooked, kCoolingBooked };
 
 const char* model_name(Model m);
 // The threads `granular run` takes for n particles on this benchmarks' two cores: one below
