@@ -52,8 +52,15 @@ granular_test(test_laws integration integration/test_laws.cpp)
 target_link_libraries(test_laws PRIVATE granular_validate)
 granular_test(test_dense_packings long long/test_dense_packings.cpp)
 
+# The CLI scripts run `granular` on both cores. Beside another test (ctest -j2) the end-to-end
+# script took 140 to 167 s instead of 17 s, its two-thread runs waiting on threads that share a
+# core; so each claims both cores, and ctest -j2 runs it alone.
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:granular>)
-set_tests_properties(cli.end_to_end PROPERTIES LABELS integration TIMEOUT 300)
+set_tests_properties(cli.end_to_end PROPERTIES LABELS integration TIMEOUT 300 PROCESSORS 2)
+# bench md at a size the engine sweeps, for the tables only such a size writes: about 21 s alone,
+# 140 s beside another test.
+add_test(NAME cli.bench_md_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bench_md_sweep.sh $<TARGET_FILE:granular>)
+set_tests_properties(cli.bench_md_sweep PROPERTIES LABELS integration TIMEOUT 300 PROCESSORS 2)
 
 # The scene parser under libFuzzer: a fixed-seed 20 s pass (longer: tests/fuzz/run_fuzzer.sh 3600).
 add_test(NAME fuzz.scene_parser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh 20 ${CMAKE_BINARY_DIR}/fuzz)

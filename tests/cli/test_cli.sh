@@ -4,20 +4,7 @@
 # uninterrupted run. Usage: test_cli.sh PATH/TO/granular
 set -u
 granular=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cd "$work"
-failures=0
-check() {  # check DESCRIPTION COMMAND... : the command must succeed
-  if "${@:2}"; then echo "ok: $1"; else echo "FAILED: $1"; failures=$((failures + 1)); fi
-}
-expect_exit() {  # expect_exit CODE DESCRIPTION -- COMMAND...
-  local want=$1 what=$2; shift 3
-  "$@" >out.txt 2>err.txt
-  local got=$?
-  if [ "$got" -eq "$want" ]; then echo "ok: $what (exit $got)"; else
-    echo "FAILED: $what: exit $got, wanted $want"; cat err.txt; failures=$((failures + 1)); fi
-}
+source "$(dirname "$0")/checks.sh"  # check, expect_exit; a fresh working directory
 
 cat > scene.toml <<'TOML'
 version = 1
