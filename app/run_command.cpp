@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -91,7 +92,8 @@ Command add_run_command(CLI::App& cli) {
                   "continue the run in this directory from its checkpoint");
   cmd->add_option(
          "--threads", opt->threads,
-         fmt::format("OpenMP threads (default: OMP_NUM_THREADS, else all cores; one below {} "
+         fmt::format("OpenMP threads (default: OMP_NUM_THREADS, else all cores, and one while "
+                     "that runs faster, as when another process shares them; one below {} "
                      "particles, where a second thread slows the step)",
                      kOneThreadBelow))
       ->check(CLI::Range(1, 1024));
@@ -131,6 +133,10 @@ Command add_run_command(CLI::App& cli) {
     else if (one_for_size)
       omp_set_num_threads(1);
     const int threads = omp_get_max_threads();
+    // Otherwise the count follows the load: one thread where another process makes two slower
+    // (thread_choice.hpp). The bits are the same either way.
+    std::optional<md::ThreadChoice> choice;
+    if (!chosen && !one_for_size && threads > 1) choice.emplace(threads);
     std::signal(SIGINT, request_stop);
     std::signal(SIGTERM, request_stop);
     fmt::print(stderr, "granular: N = {}, phi = {:g}, L = {:.4g}, {} thread(s){}{}\n",
@@ -138,10 +144,13 @@ Command add_run_command(CLI::App& cli) {
                one_for_size
                    ? fmt::format(" (one is faster below {} particles; --threads N to override)",
                                  kOneThreadBelow)
-                   : "",
+               : choice ? " (one while it runs faster: another process shares the cores; --threads "
+                          "N to fix)"
+                        : "",
                resume ? ", resuming" : "");
     md::Simulation sim = resume ? md::Simulation::resume(s, dir) : md::Simulation(s, dir);
-    const md::RunOutcome outcome = sim.run(progress_printer(), &g_stop);
+    const md::RunOutcome outcome =
+        sim.run(progress_printer(), &g_stop, -1, choice ? &*choice : nullptr);
     if (::isatty(STDERR_FILENO)) fmt::print(stderr, "\n");
     if (!outcome.complete) {
       fmt::print(stderr,
@@ -150,7 +159,7 @@ Command add_run_command(CLI::App& cli) {
                  sim.engine().time(), dir);
       return kInterrupted;
     }
-    md::write_summary(sim, s, dir, outcome, threads);
+    md::write_summary(sim, s, dir, outcome, threads, choice ? &*choice : nullptr);
     print_summary_table(sim, outcome, dir);
     return kOk;
   };

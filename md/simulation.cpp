@@ -161,7 +161,8 @@ void Simulation::check_finite() const {
 }
 
 RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
-                           const std::atomic<bool>* stop, std::int64_t max_steps) {
+                           const std::atomic<bool>* stop, std::int64_t max_steps,
+                           ThreadChoice* threads) {
   const double dt = scene_.run.dt;
   const std::int64_t end_step = std::llround(scene_.run.time / dt);
   const std::int64_t checkpoint_steps =
@@ -190,7 +191,11 @@ RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
   };
   RunOutcome outcome;
   while (engine_->step_count() < end_step) {
-    engine_->run_steps(steps_to_next_event(engine_->step_count()));
+    const std::int64_t steps = steps_to_next_event(engine_->step_count());
+    if (threads) omp_set_num_threads(threads->threads());
+    const auto stretch = Clock::now();
+    engine_->run_steps(steps);
+    if (threads) threads->record(n * static_cast<double>(steps), seconds_since(stretch));
     const std::int64_t s = engine_->step_count();
     if (s % watchdog_steps == 0) check_finite();
     for (auto& o : observers_)
@@ -223,7 +228,7 @@ RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
 }
 
 void write_summary(const Simulation& sim, const scene::Scene& scene, const std::string& run_dir,
-                   const RunOutcome& outcome, int threads) {
+                   const RunOutcome& outcome, int threads, const ThreadChoice* choice) {
   const Engine& e = sim.engine();
   const double n = static_cast<double>(e.particles().size());
   nlohmann::json j;
@@ -234,6 +239,12 @@ void write_summary(const Simulation& sim, const scene::Scene& scene, const std::
   j["time"] = e.time();
   j["steps"] = e.step_count();
   j["threads"] = threads;
+  if (choice)
+    j["threads_followed_load"] = {{"probes", choice->probes()},
+                                  {"changes", choice->changes()},
+                                  {"last", choice->threads()},
+                                  {"last_rate_1", choice->last_rate(1)},
+                                  {"last_rate_most", choice->last_rate(choice->most_threads())}};
   j["operations"] = e.operations();
   j["random_draws"] = e.random_draws();
   j["neighbor_list_builds"] = e.neighbor_list().builds();

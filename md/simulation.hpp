@@ -12,6 +12,7 @@
 #include "engine.hpp"
 #include "observers.hpp"
 #include "scene.hpp"
+#include "thread_choice.hpp"
 
 namespace granular::md {
 
@@ -35,9 +36,12 @@ class Simulation {
   static Simulation resume(const scene::Scene& scene, std::string run_dir);
 
   // Runs to [run] time. `stop` (set by a signal handler) makes it checkpoint and return early;
-  // so does reaching `max_steps` steps in this invocation (for batch slots), if >= 0.
+  // so does reaching `max_steps` steps in this invocation (for batch slots), if >= 0. With
+  // `threads`, each stretch of steps runs on the count it chooses, and its time is recorded
+  // there (the bits are the same on any count).
   RunOutcome run(const std::function<void(const Progress&)>& progress,
-                 const std::atomic<bool>* stop = nullptr, std::int64_t max_steps = -1);
+                 const std::atomic<bool>* stop = nullptr, std::int64_t max_steps = -1,
+                 ThreadChoice* threads = nullptr);
 
   void write_checkpoint() const;
   void write_outputs() const;  // every observer's file, atomically
@@ -61,8 +65,9 @@ class Simulation {
 
 Physics physics_of(const scene::Scene& scene);
 
-// Writes summary.json for a finished run.
+// Writes summary.json for a finished run: `threads` its team, at most; with `choice`, how the
+// count followed the load.
 void write_summary(const Simulation& sim, const scene::Scene& scene, const std::string& run_dir,
-                   const RunOutcome& outcome, int threads);
+                   const RunOutcome& outcome, int threads, const ThreadChoice* choice = nullptr);
 
 }  // namespace granular::md

@@ -57,11 +57,13 @@ bool same_bits(const md::Particles& a, const md::Particles& b) {
          eq(a.vz, b.vz) && a.tag == b.tag;
 }
 
-std::string run_to_end(const scene::Scene& s, const std::string& dir, int threads) {
+// With `choice`, the thread count of each stretch of steps is the choice's.
+std::string run_to_end(const scene::Scene& s, const std::string& dir, int threads,
+                       md::ThreadChoice* choice = nullptr) {
   omp_set_num_threads(threads);
   md::prepare_run_directory(dir, scene::to_toml(s));
   md::Simulation sim(s, dir);
-  sim.run(nullptr);
+  sim.run(nullptr, nullptr, -1, choice);
   return io::read_file(dir + "/thermo.csv") + io::read_file(dir + "/sonine.csv") +
          io::read_file(dir + "/msd.csv") + io::read_file(dir + "/vdf.csv") +
          io::read_file(dir + "/tagged.csv");
@@ -75,6 +77,25 @@ TEST(Reproducibility, OneAndTwoThreadsGiveIdenticalOutput) {
   const std::string two = run_to_end(s, fresh_dir("threads2"), 2);
   EXPECT_EQ(one, two);
   EXPECT_GT(one.size(), 1000u);
+}
+
+// The thread count may change between any two stretches of steps (thread_choice.hpp follows the
+// load): the bits are those of one thread throughout. The policy here probes after every window
+// of a single stretch, so that the count changes at least every other stretch, whichever
+// count's timings win; the scene's 2000 steps run in stretches of up to 64 steps, so the count
+// changes dozens of times, across list builds and observer samples.
+TEST(Reproducibility, ThreadsThatFollowTheLoadGiveIdenticalOutput) {
+  const scene::Scene s = scene::parse_scene(kScene, "test");
+  md::ThreadChoice::Policy every_stretch;
+  every_stretch.window_seconds = 0.0;
+  every_stretch.probe_every = 1;
+  every_stretch.longest_wait = 1;
+  md::ThreadChoice choice(2, every_stretch);
+  const std::string one = run_to_end(s, fresh_dir("threads_one"), 1);
+  const std::string following = run_to_end(s, fresh_dir("threads_following"), 2, &choice);
+  EXPECT_EQ(following, one);
+  EXPECT_GT(choice.probes(), 20);
+  omp_set_num_threads(2);
 }
 
 // A run stopped at an odd step and resumed from its checkpoint ends in the bits of a run straight
