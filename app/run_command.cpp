@@ -41,9 +41,9 @@ std::function<void(const md::Progress&)> progress_printer() {
   return [tty, last_log](const md::Progress& p) {
     const double frac = p.time / p.end_time;
     const double eta = frac > 0 ? p.wall_seconds * (1 - frac) / frac : 0;
-    const std::string line =
-        fmt::format("t = {:.4g} / {:.4g} ({:3.0f}%)  ETA {}  {:.3g} atom-steps/s", p.time,
-                    p.end_time, 100 * frac, format_duration(eta), p.atom_steps_per_second);
+    const std::string line = fmt::format(
+        "t = {:.4g} / {:.4g} ({:3.0f}%)  ETA {}  {:.3g} atom-steps/s  {}T", p.time, p.end_time,
+        100 * frac, format_duration(eta), p.atom_steps_per_second, p.threads);
     if (tty) {
       fmt::print(stderr, "\r{:<78}", line);
     } else if (p.wall_seconds - *last_log >= 10.0) {
@@ -144,8 +144,8 @@ Command add_run_command(CLI::App& cli) {
                one_for_size
                    ? fmt::format(" (one is faster below {} particles; --threads N to override)",
                                  kOneThreadBelow)
-               : choice ? " (one while it runs faster: another process shares the cores; --threads "
-                          "N to fix)"
+               : choice ? " (one instead while it runs faster, as beside another busy process; "
+                          "--threads N to fix the count)"
                         : "",
                resume ? ", resuming" : "");
     md::Simulation sim = resume ? md::Simulation::resume(s, dir) : md::Simulation(s, dir);

@@ -216,7 +216,8 @@ RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
       last_report = Clock::now();
       const double wall = seconds_since(start);
       progress({engine_->time(), scene_.run.time, wall,
-                n * static_cast<double>(s - first_step) / std::max(wall, 1e-9)});
+                n * static_cast<double>(s - first_step) / std::max(wall, 1e-9),
+                omp_get_max_threads()});
     }
   }
   outcome.complete = true;

@@ -20,6 +20,7 @@ struct Progress {
   double time = 0, end_time = 0;
   double wall_seconds = 0;
   double atom_steps_per_second = 0;
+  int threads = 0;  // of the steps just run
 };
 
 struct RunOutcome {

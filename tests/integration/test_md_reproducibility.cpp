@@ -95,6 +95,8 @@ TEST(Reproducibility, ThreadsThatFollowTheLoadGiveIdenticalOutput) {
   const std::string following = run_to_end(s, fresh_dir("threads_following"), 2, &choice);
   EXPECT_EQ(following, one);
   EXPECT_GT(choice.probes(), 20);
+  EXPECT_GT(choice.last_rate(1), 0.0) << "stretches ran on one thread";
+  EXPECT_GT(choice.last_rate(2), 0.0) << "and on two";
   omp_set_num_threads(2);
 }
 
