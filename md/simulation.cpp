@@ -240,12 +240,14 @@ void write_summary(const Simulation& sim, const scene::Scene& scene, const std::
   j["time"] = e.time();
   j["steps"] = e.step_count();
   j["threads"] = threads;
-  if (choice)
+  if (choice) {
+    nlohmann::json rates;  // each count's last window, atom-steps/s
+    for (int t : choice->counts()) rates[std::to_string(t)] = choice->last_rate(t);
     j["threads_followed_load"] = {{"probes", choice->probes()},
                                   {"changes", choice->changes()},
-                                  {"last", choice->threads()},
-                                  {"last_rate_1", choice->last_rate(1)},
-                                  {"last_rate_most", choice->last_rate(choice->most_threads())}};
+                                  {"in_use", choice->in_use()},
+                                  {"last_rates", rates}};
+  }
   j["operations"] = e.operations();
   j["random_draws"] = e.random_draws();
   j["neighbor_list_builds"] = e.neighbor_list().builds();

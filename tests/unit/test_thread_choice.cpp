@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <stdexcept>
+#include <vector>
 
 #include "thread_choice.hpp"
 
@@ -105,6 +106,27 @@ TEST(ThreadChoice, ShortStretchesAddUpToAWindow) {
   choice.record(2e7, 0.5);
   EXPECT_DOUBLE_EQ(choice.last_rate(1), 4e7);
   EXPECT_EQ(choice.threads(), 2) << "the probe lost";
+}
+
+// On more cores the counts are the most, halved down to one, and the choice moves between
+// neighbours. With half of eight cores busy, four threads run fastest: from eight it moves to
+// four at its first probe, then finds two and eight slower and stays. When the load goes, it
+// climbs back to eight.
+TEST(ThreadChoice, OnMoreCoresItClimbsToTheBestCount) {
+  ThreadChoice choice(8, one_second_windows());
+  EXPECT_EQ(choice.counts(), (std::vector<int>{8, 4, 2, 1}));
+  auto half_busy = [](int t, int) { return t == 8 ? 2e8 : t == 4 ? 3e8 : t == 2 ? 1.6e8 : 8e7; };
+  run_windows(choice, 300, half_busy);
+  EXPECT_EQ(choice.in_use(), 4);
+  EXPECT_EQ(choice.changes(), 1);
+  EXPECT_GE(choice.probes(), 4) << "both neighbours probed, more than once";
+  EXPECT_GT(choice.last_rate(2), 0.0);
+  EXPECT_GT(choice.last_rate(8), 0.0);
+  EXPECT_EQ(choice.last_rate(1), 0.0) << "never probed: not a neighbour of four";
+  EXPECT_EQ(choice.last_rate(3), 0.0) << "not a candidate";
+  auto alone = [](int t, int) { return 1e8 * t; };
+  run_windows(choice, 300, alone);
+  EXPECT_EQ(choice.in_use(), 8);
 }
 
 TEST(ThreadChoice, RefusesWhatItCannotChooseFrom) {
