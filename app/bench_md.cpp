@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "bench_accuracy.hpp"
+#include "bench_md_ceiling.hpp"
 #include "bench_md_runs.hpp"
 #include "bench_md_targets.hpp"
 #include "bench_support.hpp"
@@ -58,6 +59,16 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   // kOneThreadBelow, else the most timed here), against the smallest N at its own.
   BenchTable run_cost_table({"phi", "N", "model", "threads", "cost_vs_smallest_N",
                              "cost_vs_smallest_N_min", "cost_vs_smallest_N_max"});
+  // At the smallest N from kTargetsFrom, one-thread processes pinned to the two CPUs, alone and
+  // side by side: the ceiling the machine gives 2T/1T in this run (bench_md_ceiling.hpp).
+  const std::vector<int> cpus = first_two_cpus();
+  const auto ceiling_at =
+      cpus.size() < 2
+          ? sizes.end()
+          : std::find_if(sizes.begin(), sizes.end(), [&](double n) { return n >= kTargetsFrom; });
+  BenchTable ceiling_table({"phi", "N", "model", "cpu_a_alone", "cpu_b_alone", "cpu_a_beside",
+                            "cpu_b_beside", "both/one", "both/one_min", "both/one_max",
+                            "even_split/one", "engine_2T/1T"});
   auto run_threads = [&](double n) {  // as an index into thread_counts
     const int threads = threads_run_takes(static_cast<std::size_t>(n));
     return static_cast<std::size_t>(std::find(thread_counts.begin(), thread_counts.end(), threads) -
@@ -122,6 +133,7 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
     }
     fmt::print(stderr, "bench md: phi {:.2f}, {} rounds of {} runs\n", phi, repeats, runs.size());
     const auto rates = interleaved_rates(runs, repeats);
+    double conservative_2t_at_ceiling = NAN;
     for (std::size_t s = 0; s < sizes.size(); ++s)
       for (std::size_t m = 0; m < models.size(); ++m)
         for (std::size_t t = 0; t < thread_counts.size(); ++t) {
@@ -139,6 +151,8 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
           };
           const double over_conservative = add_spread(m > 0, rates[index(s, 0, t)]);
           const double over_one_thread = add_spread(t > 0, rates[index(s, m, 0)]);
+          if (m == 0 && t > 0 && ceiling_at != sizes.end() && sizes[s] == *ceiling_at)
+            conservative_2t_at_ceiling = over_one_thread;
           const double cost = ratio_spread(rates[index(0, m, t)], own).median;
           row.push_back(fmt_ratio(cost));
           table.add(row);
@@ -173,6 +187,31 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
                             fmt_ratio(r.median), fmt_ratio(r.low), fmt_ratio(r.high)});
           }
         }
+    if (ceiling_at != sizes.end()) {
+      fmt::print(stderr,
+                 "bench md: phi {:.2f}, one-thread processes on CPUs {} and {}, N = {:.0f}\n", phi,
+                 cpus[0], cpus[1], *ceiling_at);
+      const auto rounds =
+          two_cpu_ceiling(static_cast<std::size_t>(*ceiling_at), phi, cpus, repeats, 1.0);
+      auto median_of = [&](auto value) {
+        std::vector<double> v;
+        for (const CeilingRound& r : rounds) v.push_back(value(r));
+        return v;
+      };
+      const auto both = median_of([](const CeilingRound& r) { return r.both_over_one(); });
+      auto rate = [&](auto value) { return fmt::format("{:.3g}", median(median_of(value))); };
+      ceiling_table.add(
+          {fmt::format("{:.2f}", phi), fmt::format("{:.0f}", *ceiling_at),
+           model_name(Model::kConservative), rate([](const CeilingRound& r) { return r.alone[0]; }),
+           rate([](const CeilingRound& r) { return r.alone[1]; }),
+           rate([](const CeilingRound& r) { return r.beside[0]; }),
+           rate([](const CeilingRound& r) { return r.beside[1]; }), fmt_ratio(median(both)),
+           fmt_ratio(*std::min_element(both.begin(), both.end())),
+           fmt_ratio(*std::max_element(both.begin(), both.end())),
+           fmt_ratio(
+               median(median_of([](const CeilingRound& r) { return r.even_split_over_one(); }))),
+           fmt_ratio(conservative_2t_at_ceiling)});
+    }
     for (std::size_t t = 0; sweeps && t < thread_counts.size(); ++t) {
       const RatioSpread r =
           ratio_spread(rates[cooling_from + 2 * t], rates[cooling_from + 2 * t + 1]);
@@ -202,6 +241,17 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
     pair_table.print();
     pair_table.write_csv(dir + "/md_pairs.csv");
   }
+  if (ceiling_at != sizes.end()) {
+    fmt::print(
+        "one-thread processes pinned to CPUs {} (a) and {} (b), alone and side by side (nothing "
+        "shared: the machine as loaded in this run); both/one: the two beside each other against "
+        "the mean alone, what a split that follows the CPUs' speeds could reach; even_split/one: "
+        "twice the slower beside the other against that mean, what an even split can reach; "
+        "atom-steps/s and ratios are medians over the rounds:\n",
+        cpus[0], cpus[1]);
+    ceiling_table.print();
+    ceiling_table.write_csv(dir + "/md_ceiling.csv");
+  }
   fmt::print(
       "cost per atom-step at the threads `granular run` takes (one below N = {}), against the "
       "smallest N at its own:\n",
@@ -222,8 +272,9 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
       "once; full/conservative, 2T/1T and cost_vs_smallest_N (time per atom-step relative to the "
       "smallest N): medians of the ratios within each round, with their extremes; full+books: "
       "the friction's work booked, as with [observe] thermo_every)\n-> {}/md.csv, "
-      "md_run_cost.csv, md_targets.csv{}\n",
-      repeats, dir, sweeps ? ", md_sweep.csv, md_pairs.csv" : "");
+      "md_run_cost.csv, md_targets.csv{}{}\n",
+      repeats, dir, ceiling_at != sizes.end() ? ", md_ceiling.csv" : "",
+      sweeps ? ", md_sweep.csv, md_pairs.csv" : "");
   return 0;
 }
 
@@ -310,6 +361,27 @@ void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)
   auto n = std::make_shared<std::size_t>(350000);
   memory->add_option("--particles", *n, "particles");
   memory->callback([=] { set([=] { return bench_md_memory(*n); }); });
+  auto* solo = bench.add_subcommand(
+      "md-solo", "one one-thread engine timed beside its peers (used by bench md's ceiling)");
+  auto solo_phi = std::make_shared<double>(0.10);
+  auto seconds = std::make_shared<double>(1.0);
+  auto ready_dir = std::make_shared<std::string>();
+  auto peers = std::make_shared<int>(1);
+  auto peer_index = std::make_shared<int>(0);
+  solo->add_option("--particles", *n, "particles");
+  solo->add_option("--phi", *solo_phi, "volume fraction")->check(CLI::Range(0.01, 0.5));
+  auto cpu = std::make_shared<int>(-1);
+  solo->add_option("--cpu", *cpu, "the CPU to run on (-1: any)")->check(CLI::Range(-1, 4095));
+  solo->add_option("--seconds", *seconds, "the timed window")->check(CLI::Range(0.01, 600.0));
+  solo->add_option("--ready-dir", *ready_dir, "where the peers mark themselves ready")->required();
+  solo->add_option("--peers", *peers, "processes side by side")->check(CLI::Range(1, 64));
+  solo->add_option("--index", *peer_index, "this one's number among them")
+      ->check(CLI::Range(0, 63));
+  solo->callback([=] {
+    set([=] {
+      return bench_md_solo(*n, *solo_phi, *cpu, *ready_dir, *peers, *peer_index, *seconds);
+    });
+  });
   auto* core = bench.add_subcommand(
       "core", "the divergent core: the temperature up to which each dt is safe");
   core->add_option("-o,--output", *out, "output directory");
