@@ -66,9 +66,7 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
       cpus.size() < 2
           ? sizes.end()
           : std::find_if(sizes.begin(), sizes.end(), [&](double n) { return n >= kTargetsFrom; });
-  BenchTable ceiling_table({"phi", "N", "model", "cpu_a_alone", "cpu_b_alone", "cpu_a_beside",
-                            "cpu_b_beside", "both/one", "both/one_min", "both/one_max",
-                            "even_split/one", "engine_2T/1T"});
+  CeilingTable ceiling_table(cpus);
   auto run_threads = [&](double n) {  // as an index into thread_counts
     const int threads = threads_run_takes(static_cast<std::size_t>(n));
     return static_cast<std::size_t>(std::find(thread_counts.begin(), thread_counts.end(), threads) -
@@ -187,31 +185,9 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
                             fmt_ratio(r.median), fmt_ratio(r.low), fmt_ratio(r.high)});
           }
         }
-    if (ceiling_at != sizes.end()) {
-      fmt::print(stderr,
-                 "bench md: phi {:.2f}, one-thread processes on CPUs {} and {}, N = {:.0f}\n", phi,
-                 cpus[0], cpus[1], *ceiling_at);
-      const auto rounds =
-          two_cpu_ceiling(static_cast<std::size_t>(*ceiling_at), phi, cpus, repeats, 1.0);
-      auto median_of = [&](auto value) {
-        std::vector<double> v;
-        for (const CeilingRound& r : rounds) v.push_back(value(r));
-        return v;
-      };
-      const auto both = median_of([](const CeilingRound& r) { return r.both_over_one(); });
-      auto rate = [&](auto value) { return fmt::format("{:.3g}", median(median_of(value))); };
-      ceiling_table.add(
-          {fmt::format("{:.2f}", phi), fmt::format("{:.0f}", *ceiling_at),
-           model_name(Model::kConservative), rate([](const CeilingRound& r) { return r.alone[0]; }),
-           rate([](const CeilingRound& r) { return r.alone[1]; }),
-           rate([](const CeilingRound& r) { return r.beside[0]; }),
-           rate([](const CeilingRound& r) { return r.beside[1]; }), fmt_ratio(median(both)),
-           fmt_ratio(*std::min_element(both.begin(), both.end())),
-           fmt_ratio(*std::max_element(both.begin(), both.end())),
-           fmt_ratio(
-               median(median_of([](const CeilingRound& r) { return r.even_split_over_one(); }))),
-           fmt_ratio(conservative_2t_at_ceiling)});
-    }
+    if (ceiling_at != sizes.end())
+      ceiling_table.measure(phi, static_cast<std::size_t>(*ceiling_at), repeats,
+                            conservative_2t_at_ceiling);
     for (std::size_t t = 0; sweeps && t < thread_counts.size(); ++t) {
       const RatioSpread r =
           ratio_spread(rates[cooling_from + 2 * t], rates[cooling_from + 2 * t + 1]);
@@ -241,17 +217,7 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
     pair_table.print();
     pair_table.write_csv(dir + "/md_pairs.csv");
   }
-  if (ceiling_at != sizes.end()) {
-    fmt::print(
-        "one-thread processes pinned to CPUs {} (a) and {} (b), alone and side by side (nothing "
-        "shared: the machine as loaded in this run); both/one: the two beside each other against "
-        "the mean alone, what a split that follows the CPUs' speeds could reach; even_split/one: "
-        "twice the slower beside the other against that mean, what an even split can reach; "
-        "atom-steps/s and ratios are medians over the rounds:\n",
-        cpus[0], cpus[1]);
-    ceiling_table.print();
-    ceiling_table.write_csv(dir + "/md_ceiling.csv");
-  }
+  if (ceiling_at != sizes.end()) ceiling_table.print_and_write(dir + "/md_ceiling.csv");
   fmt::print(
       "cost per atom-step at the threads `granular run` takes (one below N = {}), against the "
       "smallest N at its own:\n",
@@ -361,27 +327,7 @@ void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)
   auto n = std::make_shared<std::size_t>(350000);
   memory->add_option("--particles", *n, "particles");
   memory->callback([=] { set([=] { return bench_md_memory(*n); }); });
-  auto* solo = bench.add_subcommand(
-      "md-solo", "one one-thread engine timed beside its peers (used by bench md's ceiling)");
-  auto solo_phi = std::make_shared<double>(0.10);
-  auto seconds = std::make_shared<double>(1.0);
-  auto ready_dir = std::make_shared<std::string>();
-  auto peers = std::make_shared<int>(1);
-  auto peer_index = std::make_shared<int>(0);
-  solo->add_option("--particles", *n, "particles");
-  solo->add_option("--phi", *solo_phi, "volume fraction")->check(CLI::Range(0.01, 0.5));
-  auto cpu = std::make_shared<int>(-1);
-  solo->add_option("--cpu", *cpu, "the CPU to run on (-1: any)")->check(CLI::Range(-1, 4095));
-  solo->add_option("--seconds", *seconds, "the timed window")->check(CLI::Range(0.01, 600.0));
-  solo->add_option("--ready-dir", *ready_dir, "where the peers mark themselves ready")->required();
-  solo->add_option("--peers", *peers, "processes side by side")->check(CLI::Range(1, 64));
-  solo->add_option("--index", *peer_index, "this one's number among them")
-      ->check(CLI::Range(0, 63));
-  solo->callback([=] {
-    set([=] {
-      return bench_md_solo(*n, *solo_phi, *cpu, *ready_dir, *peers, *peer_index, *seconds);
-    });
-  });
+  add_md_solo_command(bench, set);
   auto* core = bench.add_subcommand(
       "core", "the divergent core: the temperature up to which each dt is safe");
   core->add_option("-o,--output", *out, "output directory");

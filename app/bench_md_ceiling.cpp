@@ -23,9 +23,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // Waits until `peers` processes have marked themselves ready in `dir` (this one included), so
-// that their timed windows start within a millisecond of each other; false after a minute.
+// that their timed windows start within a millisecond of each other; false after a minute, or
+// at once where this one cannot mark itself.
 bool wait_for_peers(const std::string& dir, int peers, int index) {
-  std::ofstream(fmt::format("{}/ready.{}", dir, index)).put('1');
+  std::ofstream mark(fmt::format("{}/ready.{}", dir, index));
+  if (!mark.put('1').flush()) return false;
   const auto give_up = Clock::now() + std::chrono::minutes(1);
   while (Clock::now() < give_up) {
     int ready = 0;
@@ -81,7 +83,10 @@ int bench_md_solo(std::size_t n, double phi, int cpu, const std::string& ready_d
   md::Engine engine(std::move(start), box, model_physics(Model::kConservative));
   engine.run_steps(20);
   if (!wait_for_peers(ready_dir, peers, index)) {
-    fmt::print(stderr, "bench md-solo: the other process was not ready within a minute\n");
+    fmt::print(stderr,
+               "bench md-solo: --ready-dir '{}' could not be marked, or a peer was not ready "
+               "within a minute\n",
+               ready_dir);
     return 1;
   }
   const auto begin = Clock::now();
@@ -131,6 +136,75 @@ std::vector<CeilingRound> two_cpu_ceiling(std::size_t n, double phi, const std::
     }
   }
   return found;
+}
+
+CeilingTable::CeilingTable(std::vector<int> cpus)
+    : cpus_(std::move(cpus)),
+      table_({"phi", "N", "model", "cpu_a_alone", "cpu_b_alone", "cpu_a_beside", "cpu_b_beside",
+              "both/one", "both/one_min", "both/one_max", "even_split/one", "engine_2T/1T"}) {}
+
+void CeilingTable::measure(double phi, std::size_t n, int rounds, double engine_two_over_one) {
+  fmt::print(stderr, "bench md: phi {:.2f}, one-thread processes on CPUs {} and {}, N = {}\n", phi,
+             cpus_[0], cpus_[1], n);
+  const auto found = two_cpu_ceiling(n, phi, cpus_, rounds, 1.0);
+  auto over_rounds = [&](double (*value)(const CeilingRound&)) {
+    std::vector<double> v;
+    for (const CeilingRound& r : found) v.push_back(value(r));
+    return v;
+  };
+  auto rate = [&](double (*value)(const CeilingRound&)) {
+    return fmt::format("{:.3g}", median(over_rounds(value)));
+  };
+  auto ratio = [](double r) { return fmt::format("{:.3f}", r); };
+  const auto both = over_rounds([](const CeilingRound& r) { return r.both_over_one(); });
+  table_.add(
+      {fmt::format("{:.2f}", phi), std::to_string(n), model_name(Model::kConservative),
+       rate([](const CeilingRound& r) { return r.alone[0]; }),
+       rate([](const CeilingRound& r) { return r.alone[1]; }),
+       rate([](const CeilingRound& r) { return r.beside[0]; }),
+       rate([](const CeilingRound& r) { return r.beside[1]; }), ratio(median(both)),
+       ratio(*std::min_element(both.begin(), both.end())),
+       ratio(*std::max_element(both.begin(), both.end())),
+       ratio(median(over_rounds([](const CeilingRound& r) { return r.even_split_over_one(); }))),
+       ratio(engine_two_over_one)});
+}
+
+void CeilingTable::print_and_write(const std::string& path) const {
+  fmt::print(
+      "one-thread processes pinned to CPUs {} (a) and {} (b), alone and side by side (nothing "
+      "shared: the machine as loaded in this run); both/one: the two beside each other against "
+      "the mean alone, what a split that follows the CPUs' speeds could reach; even_split/one: "
+      "twice the slower beside the other against that mean, what an even split can reach; "
+      "atom-steps/s and ratios are medians over the rounds:\n",
+      cpus_[0], cpus_[1]);
+  table_.print();
+  table_.write_csv(path);
+}
+
+void add_md_solo_command(CLI::App& bench, const std::function<void(std::function<int()>)>& set) {
+  auto* solo = bench.add_subcommand(
+      "md-solo", "one one-thread engine timed beside its peers (used by bench md's ceiling)");
+  struct Options {
+    std::size_t particles = 32000;
+    double phi = 0.10, seconds = 1.0;
+    int cpu = -1, peers = 1, index = 0;
+    std::string ready_dir;
+  };
+  auto o = std::make_shared<Options>();
+  solo->add_option("--particles", o->particles, "particles");
+  solo->add_option("--phi", o->phi, "volume fraction")->check(CLI::Range(0.01, 0.5));
+  solo->add_option("--cpu", o->cpu, "the CPU to run on (-1: any)")->check(CLI::Range(-1, 4095));
+  solo->add_option("--seconds", o->seconds, "the timed window")->check(CLI::Range(0.01, 600.0));
+  solo->add_option("--ready-dir", o->ready_dir, "where the peers mark themselves ready")
+      ->required();
+  solo->add_option("--peers", o->peers, "processes side by side")->check(CLI::Range(1, 64));
+  solo->add_option("--index", o->index, "this one's number among them")->check(CLI::Range(0, 63));
+  solo->callback([=] {
+    set([=] {
+      return bench_md_solo(o->particles, o->phi, o->cpu, o->ready_dir, o->peers, o->index,
+                           o->seconds);
+    });
+  });
 }
 
 }  // namespace granular::app
