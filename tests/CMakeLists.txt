@@ -58,8 +58,8 @@ granular_test(test_dense_packings long long/test_dense_packings.cpp)
 # core; so each claims both cores, and ctest -j2 runs it alone.
 add_test(NAME cli.end_to_end COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh $<TARGET_FILE:granular>)
 set_tests_properties(cli.end_to_end PROPERTIES LABELS integration TIMEOUT 300 PROCESSORS 2)
-# bench md at a size the engine sweeps, for the tables only such a size writes: about 45 s alone,
-# 140 s beside another test.
+# bench md at a size the engine sweeps, for the tables only such a size writes: about 45 s alone
+# (its sweep tables took 21 s alone and 140 s beside another test).
 add_test(NAME cli.bench_md_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bench_md_sweep.sh $<TARGET_FILE:granular>)
 set_tests_properties(cli.bench_md_sweep PROPERTIES LABELS integration TIMEOUT 300 PROCESSORS 2)
 
