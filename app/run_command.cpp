@@ -92,9 +92,9 @@ Command add_run_command(CLI::App& cli) {
                   "continue the run in this directory from its checkpoint");
   cmd->add_option(
          "--threads", opt->threads,
-         fmt::format("OpenMP threads (default: OMP_NUM_THREADS, else all cores, and one while "
-                     "that runs faster, as when another process shares them; one below {} "
-                     "particles, where a second thread slows the step)",
+         fmt::format("OpenMP threads (default: OMP_NUM_THREADS, else all cores, or fewer while "
+                     "fewer run faster, as beside another busy process; one below {} particles, "
+                     "where a second thread slows the step)",
                      kOneThreadBelow))
       ->check(CLI::Range(1, 1024));
   return [opt]() -> int {
@@ -144,7 +144,7 @@ Command add_run_command(CLI::App& cli) {
                one_for_size
                    ? fmt::format(" (one is faster below {} particles; --threads N to override)",
                                  kOneThreadBelow)
-               : choice ? " (one instead while it runs faster, as beside another busy process; "
+               : choice ? " (fewer while fewer run faster, as beside another busy process; "
                           "--threads N to fix the count)"
                         : "",
                resume ? ", resuming" : "");

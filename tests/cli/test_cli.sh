@@ -99,7 +99,7 @@ check "OMP_NUM_THREADS is kept" grep -Eq '"threads": 2,?$' omp2/summary.json
 sed -e 's/particles = 1200/particles = 7000/' -e 's/time = 8.0/time = 0.1/' scene.toml > large.toml
 expect_exit 0 "a large scene runs without --threads" -- env -u OMP_NUM_THREADS "$granular" run large.toml -o follows
 check "its summary tells how the threads followed the load" grep -q '"threads_followed_load"' follows/summary.json
-check "the banner says so" grep -q "one instead while it runs faster" err.txt
+check "the banner says so" grep -q "fewer while fewer run faster" err.txt
 expect_exit 0 "a large scene runs with --threads 2" -- "$granular" run large.toml -o fixed --threads 2
 check "a count the user gives does not follow the load" sh -c '! grep -q threads_followed_load fixed/summary.json'
 check "following the load gives the bits of a fixed count" cmp -s follows/thermo.csv fixed/thermo.csv
