@@ -133,8 +133,8 @@ Command add_run_command(CLI::App& cli) {
     else if (one_for_size)
       omp_set_num_threads(1);
     const int threads = omp_get_max_threads();
-    // Otherwise the count follows the load: one thread where another process makes two slower
-    // (thread_choice.hpp). The bits are the same either way.
+    // Otherwise the count follows the load: fewer threads where another busy process makes more
+    // of them slower (thread_choice.hpp). The bits are the same on any count.
     std::optional<md::ThreadChoice> choice;
     if (!chosen && !one_for_size && threads > 1) choice.emplace(threads);
     std::signal(SIGINT, request_stop);
