@@ -94,15 +94,15 @@ check "one thread gives the bits of two" cmp -s straight/thermo.csv auto/thermo.
 expect_exit 0 "a small scene runs with OMP_NUM_THREADS=2" -- env OMP_NUM_THREADS=2 "$granular" run scene.toml -o omp2
 check "OMP_NUM_THREADS is kept" grep -Eq '"threads": 2,?$' omp2/summary.json
 # From 7000 particles, without --threads, the count follows the load (thread_choice.hpp): the
-# summary says how, and a count the user gives is kept as it is. Only the wiring is checked here:
-# which count wins depends on the machine's load.
+# summary says how, and a count the user gives is kept as it is. Only the wiring is checked here
+# (which count wins depends on the machine's load, and a run this short closes no window);
+# Reproducibility.ThreadsThatFollowTheLoadGiveIdenticalOutput checks the bits as the count changes.
 sed -e 's/particles = 1200/particles = 7000/' -e 's/time = 8.0/time = 0.1/' scene.toml > large.toml
 expect_exit 0 "a large scene runs without --threads" -- env -u OMP_NUM_THREADS "$granular" run large.toml -o follows
 check "its summary tells how the threads followed the load" grep -q '"threads_followed_load"' follows/summary.json
 check "the banner says so" grep -q "fewer while fewer run faster" err.txt
 expect_exit 0 "a large scene runs with --threads 2" -- "$granular" run large.toml -o fixed --threads 2
 check "a count the user gives does not follow the load" sh -c '! grep -q threads_followed_load fixed/summary.json'
-check "following the load gives the bits of a fixed count" cmp -s follows/thermo.csv fixed/thermo.csv
 
 # SIGKILL at a random moment after the first checkpoint, then resume. The delay stays under
 # 0.05 s and the run lasts 8 time units: with 4 units and up to 0.4 s the run could finish first
