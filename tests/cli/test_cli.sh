@@ -81,6 +81,12 @@ expect_exit 2 "--diffusion without heating is rejected" -- "$granular" predict u
 check "the message names the field and what is allowed" grep -q "\[heating\] xi = 0, must be > 0" err.txt
 check "nothing is created for a rejected prediction" test ! -e unpredicted
 
+# The README's first set-up command ends in `granular run` with no scene: the embedded default
+# scene, into runs/default.
+expect_exit 0 "the embedded default scene runs" -- "$granular" run
+check "it writes a complete run to runs/default" grep -q '"status": "complete"' runs/default/summary.json
+check "and prints the summary table" grep -q "final temperature T" out.txt
+
 # Reference: an uninterrupted run.
 expect_exit 0 "the reference run completes" -- "$granular" run scene.toml -o straight --threads 2
 expect_exit 0 "a complete run is recognised, not redone" -- "$granular" run scene.toml -o straight
