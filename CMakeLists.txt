@@ -25,7 +25,31 @@ if(GRANULAR_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+option(GRANULAR_LLVM_OPENMP "Run GCC's OpenMP code on LLVM's runtime (libomp-dev) instead of libgomp" ON)
+
 find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
+# granular_openmp: GCC compiles the pragmas (-fopenmp), and by default LLVM's runtime runs them:
+# libomp implements libgomp's entry points. libgomp's barriers make a futex_wake system call at
+# every release, even with one thread and none asleep: 1.1 us per barrier on this machine (a VM
+# with page-table isolation) against 0.02 us in libomp, and a parallel region on one thread 1.2
+# us against 0.1 us. A step runs several regions, so the engine at N = 4000 ran 1.3x faster on
+# libomp (README, performance). OFF links libgomp, as OpenMP::OpenMP_CXX does.
+add_library(granular_openmp INTERFACE)
+if(GRANULAR_LLVM_OPENMP)
+  find_library(GRANULAR_LIBOMP NAMES omp HINTS /usr/lib/llvm-14/lib)
+  if(NOT GRANULAR_LIBOMP)
+    message(FATAL_ERROR "GRANULAR_LLVM_OPENMP is ON but LLVM's OpenMP runtime (libomp.so) was not "
+                        "found: apt-get install -y libomp-dev, or configure with "
+                        "-DGRANULAR_LLVM_OPENMP=OFF to run on GCC's libgomp")
+  endif()
+  target_compile_options(granular_openmp INTERFACE $<$<COMPILE_LANGUAGE:CXX>:${OpenMP_CXX_FLAGS}>)
+  target_link_libraries(granular_openmp INTERFACE ${GRANULAR_LIBOMP} Threads::Threads)
+  message(STATUS "OpenMP runtime: ${GRANULAR_LIBOMP}")
+else()
+  target_link_libraries(granular_openmp INTERFACE OpenMP::OpenMP_CXX)
+  message(STATUS "OpenMP runtime: libgomp")
+endif()
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial)
 find_package(Boost 1.74 REQUIRED)
 find_package(GSL 2.7 REQUIRED)

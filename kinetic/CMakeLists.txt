@@ -7,7 +7,7 @@ target_link_libraries(granular_odeint PUBLIC Boost::headers)
 
 add_library(granular_kinetic sonine.cpp rng.cpp ars_blocks.cpp batched_rng.cpp cooling_model.cpp cooling_fit.cpp cvode_solver.cpp dry_friction_sde.cpp estimate.cpp dsmc.cpp dsmc_sampling.cpp dsmc_candidates.cpp binary_collision.cpp collision_map.cpp)
 target_include_directories(granular_kinetic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR})
-target_link_libraries(granular_kinetic PUBLIC granular_odeint GSL::gsl SUNDIALS::cvode SUNDIALS::nvecserial OpenMP::OpenMP_CXX)
+target_link_libraries(granular_kinetic PUBLIC granular_odeint GSL::gsl SUNDIALS::cvode SUNDIALS::nvecserial granular_openmp)
 target_link_libraries(granular_odeint PRIVATE granular_kinetic)
 # The scalar and AVX-512 DSMC kernels give the same bits only if neither is contracted behind
 # their backs: dsmc_candidates.cpp writes its fused multiply-adds out.

@@ -11,4 +11,4 @@ add_library(granular_md
   simulation.cpp run_directory.cpp thread_choice.cpp)
 target_include_directories(granular_md PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine
   ${CMAKE_CURRENT_SOURCE_DIR}/io ${CMAKE_CURRENT_SOURCE_DIR}/observe ${CMAKE_CURRENT_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR})
-target_link_libraries(granular_md PUBLIC granular_scene granular_kinetic OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(granular_md PUBLIC granular_scene granular_kinetic granular_openmp fmt::fmt nlohmann_json::nlohmann_json)
