@@ -17,6 +17,7 @@
 #include "bench_support.hpp"
 #include "cli_helpers.hpp"
 #include "initial_state.hpp"
+#include "openmp_runtime.hpp"
 
 namespace granular::app {
 namespace {
@@ -202,6 +203,7 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
         "the same start settled on (first_skin)\n");
   else
     fmt::print("list skin: {:g}\n", skin.first);
+  fmt::print("OpenMP runtime: {}\n", md::openmp_runtime_name());
   table.print();
   table.write_csv(dir + "/md.csv");
   if (sweeps) {

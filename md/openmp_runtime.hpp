@@ -1,0 +1,22 @@
+// Which OpenMP runtime this process runs on: the build links LLVM's libomp by default and GCC's
+// libgomp with GRANULAR_LLVM_OPENMP=OFF (CMakeLists.txt says why). Benchmarks print it beside
+// their timings, since a step's barriers cost ten times more on libgomp here.
+#pragma once
+
+#include <string>
+
+namespace granular::md {
+
+struct OpenMpRuntimes {
+  bool libomp = false;   // LLVM's (its own entry point kmp_get_blocktime resolves)
+  bool libgomp = false;  // GCC's libgomp.so.1 is loaded
+};
+
+// What the dynamic linker has loaded into this process.
+OpenMpRuntimes loaded_openmp_runtimes();
+
+// "libomp", "libgomp", or both joined by " + " (two runtimes in one process: a dependency linked
+// the other one back in, and which one runs a region depends on the link order).
+std::string openmp_runtime_name();
+
+}  // namespace granular::md
