@@ -33,8 +33,9 @@ find_package(Threads REQUIRED)
 # libomp implements libgomp's entry points. libgomp's barriers make a futex_wake system call at
 # every release, even with one thread and none asleep: 1.1 us per barrier on this machine (a VM
 # with page-table isolation) against 0.02 us in libomp, and a parallel region on one thread 1.2
-# us against 0.1 us. A step runs several regions, so the engine at N = 4000 ran 1.3x faster on
-# libomp (README, performance). OFF links libgomp, as OpenMP::OpenMP_CXX does.
+# us against 0.1 us. A step runs several regions, so the engine ran 1.12x to 1.43x faster on
+# libomp at N = 4000 and 1.05x to 1.31x at N = 32000 (bench/PERFORMANCE_LOG.md, twenty-third
+# round). The bits are the same on either. OFF links libgomp, as OpenMP::OpenMP_CXX does.
 add_library(granular_openmp INTERFACE)
 if(GRANULAR_LLVM_OPENMP)
   find_library(GRANULAR_LIBOMP NAMES omp HINTS /usr/lib/llvm-14/lib)

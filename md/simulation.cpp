@@ -11,6 +11,7 @@
 
 #include "atomic_file.hpp"
 #include "initial_state.hpp"
+#include "openmp_runtime.hpp"
 #include "xyz.hpp"
 
 namespace granular::md {
@@ -240,6 +241,7 @@ void write_summary(const Simulation& sim, const scene::Scene& scene, const std::
   j["time"] = e.time();
   j["steps"] = e.step_count();
   j["threads"] = threads;
+  j["openmp_runtime"] = openmp_runtime_name();  // a barrier costs ten times more on libgomp
   if (choice) {
     nlohmann::json rates;  // each count's last window, atom-steps/s
     for (int t : choice->counts()) rates[std::to_string(t)] = choice->last_rate(t);
