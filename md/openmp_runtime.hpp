@@ -1,6 +1,7 @@
 // Which OpenMP runtime this process runs on: the build links LLVM's libomp by default and GCC's
-// libgomp with GRANULAR_LLVM_OPENMP=OFF (CMakeLists.txt says why). Benchmarks print it beside
-// their timings, since a step's barriers cost ten times more on libgomp here.
+// libgomp with GRANULAR_LLVM_OPENMP=OFF (CMakeLists.txt says why). Benchmarks and summaries
+// name it beside their timings: libgomp makes a system call at every barrier (1.1 us here,
+// against 0.02 us on libomp).
 #pragma once
 
 #include <string>

@@ -241,7 +241,7 @@ void write_summary(const Simulation& sim, const scene::Scene& scene, const std::
   j["time"] = e.time();
   j["steps"] = e.step_count();
   j["threads"] = threads;
-  j["openmp_runtime"] = openmp_runtime_name();  // a barrier costs ten times more on libgomp
+  j["openmp_runtime"] = openmp_runtime_name();  // throughput depends on it (CMakeLists.txt)
   if (choice) {
     nlohmann::json rates;  // each count's last window, atom-steps/s
     for (int t : choice->counts()) rates[std::to_string(t)] = choice->last_rate(t);

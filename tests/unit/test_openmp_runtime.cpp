@@ -1,6 +1,6 @@
 // The build runs its OpenMP code on the runtime CMake chose (GRANULAR_LLVM_OPENMP), and on that
 // one alone: a dependency that linked libgomp back in would leave two runtimes in the process,
-// the regions on whichever the link order put first, and the steps' barriers ten times dearer
+// the regions on whichever the link order put first, and on libgomp each barrier a system call
 // (CMakeLists.txt).
 #include <gtest/gtest.h>
 #include <omp.h>
