@@ -2,8 +2,9 @@
 // bits do not depend on its thread count (Reproducibility tests), so the count can follow the
 // machine's load without changing a result. It pays where another process shares the cores: with
 // one busy process beside it on two cores, two threads ran N = 200000 at 4.9e7 and 5.0e7
-// atom-steps/s and one thread at 9.3e7 and 9.5e7, since each of a step's barriers waits for the
-// thread whose core the other process shares (README, the run directory).
+// atom-steps/s and one thread at 9.3e7 and 9.5e7 on libgomp (N = 100000 on libomp: 1.0e8
+// against 1.9e8), since each of a step's barriers waits for the thread whose core the other
+// process shares (README, the run directory).
 //
 // The counts: the most, then halved down to one (16, 8, 4, 2, 1; on two cores 2 and 1). The
 // policy: run on the most; time windows of at least `window_seconds`; after the first window,
