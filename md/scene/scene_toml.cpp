@@ -197,6 +197,9 @@ Scene parse_scene(std::string_view text, std::string_view origin_view) {
                                  e.source().begin.column, e.description()));
   }
   TableReader top(root, "", origin);
+  // A misspelt section ("[sytem]") is named as such, not as the section it leaves missing.
+  top.accept_only(
+      {"version", "system", "potential", "friction", "heating", "init", "run", "observe", "dsmc"});
   Scene s;
   auto version = top.integer("version", Range{});
   if (!version) top.fail("version", fmt::format("is required: version = {}", kSceneVersion));

@@ -136,6 +136,12 @@ void TableReader::reject_unknown_keys() const {
   }
 }
 
+void TableReader::accept_only(const std::vector<std::string>& keys) {
+  for (const auto& key : keys)
+    if (std::find(known_.begin(), known_.end(), key) == known_.end()) known_.push_back(key);
+  reject_unknown_keys();
+}
+
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;

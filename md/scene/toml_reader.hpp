@@ -57,6 +57,9 @@ class TableReader {
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;
   // Throws if the table holds a key nobody asked for.
   void reject_unknown_keys() const;
+  // Takes `keys` as asked for and throws at once if the table holds any other: for a table whose
+  // keys are all known up front, so that a misspelt one is named before a missing one is.
+  void accept_only(const std::vector<std::string>& keys);
 
  private:
   const toml::node* lookup(const std::string& key);
