@@ -40,10 +40,12 @@ std::function<void(const md::Progress&)> progress_printer() {
   auto last_log = std::make_shared<double>(-1e9);
   return [tty, last_log](const md::Progress& p) {
     const double frac = p.time / p.end_time;
-    const double eta = frac > 0 ? p.wall_seconds * (1 - frac) / frac : 0;
-    const std::string line = fmt::format(
-        "t = {:.4g} / {:.4g} ({:3.0f}%)  ETA {}  {:.3g} atom-steps/s  {}T", p.time, p.end_time,
-        100 * frac, format_duration(eta), p.atom_steps_per_second, p.threads);
+    const double done = p.time - p.start_time;  // in this invocation: a resume's began later
+    const double eta = done > 0 ? p.wall_seconds * (p.end_time - p.time) / done : 0;
+    const std::string line =
+        fmt::format("{}t = {:.4g} / {:.4g} ({:3.0f}%)  ETA {}  {:.3g} atom-steps/s  {}T",
+                    p.relaxing ? "relaxing: " : "", p.time, p.end_time, 100 * frac,
+                    format_duration(eta), p.atom_steps_per_second, p.threads);
     if (tty) {
       fmt::print(stderr, "\r{:<78}", line);
     } else if (p.wall_seconds - *last_log >= 10.0) {
@@ -154,9 +156,10 @@ Command add_run_command(CLI::App& cli) {
     if (::isatty(STDERR_FILENO)) fmt::print(stderr, "\n");
     if (!outcome.complete) {
       fmt::print(stderr,
-                 "granular: stopped at t = {:.6g}; checkpoint written. Resume with: "
+                 "granular: stopped {}at t = {:.6g}{}; checkpoint written. Resume with: "
                  "granular run --resume {}\n",
-                 sim.engine().time(), dir);
+                 sim.relaxing() ? "during the relaxation " : "", sim.engine().time(),
+                 sim.relaxing() ? fmt::format(" of {:g}", sim.relax_time()) : "", dir);
       return kInterrupted;
     }
     md::write_summary(sim, s, dir, outcome, threads, choice ? &*choice : nullptr);

@@ -18,9 +18,11 @@ namespace granular::md {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-// Format 4: the list's skin and first step are stored (an adaptive skin changes between builds).
-// Format 3 had ARS-4x32-7 kicks (format 2 resumed Philox kicks) and no friction parts.
-constexpr char kCheckpointMagic[8] = {'G', 'R', 'N', 'C', 'K', 'P', 'T', '4'};
+// Format 5: a relaxation's checkpoint too (its phase is stored). Format 4 (production only) is
+// still read. Format 4 stored the list's skin and first step (an adaptive skin changes between
+// builds); format 3 had ARS-4x32-7 kicks (format 2 resumed Philox kicks) and no friction parts.
+constexpr char kCheckpointMagic[8] = {'G', 'R', 'N', 'C', 'K', 'P', 'T', '5'};
+constexpr char kOldestReadableFormat = '4';
 // Without [run] checkpoint_every, a checkpoint is still written every few minutes of wall time.
 constexpr double kWallCheckpointSeconds = 300.0;
 
@@ -28,15 +30,8 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-Particles initial_particles(const scene::Scene& s, const Box& box, double& relax_wall) {
-  const auto n = static_cast<std::size_t>(s.system.particles);
-  if (s.init.from)  // a user's state is taken as it is: no relaxation
-    return io::parse_xyz(io::read_file(*s.init.from), *s.init.from, box, n);
-  const auto start = Clock::now();
-  Particles relaxed = relaxed_lattice(n, box, s.init.temperature, s.system.seed, physics_of(s),
-                                      std::llround(s.init.relax_time / s.run.dt));
-  relax_wall = seconds_since(start);
-  return relaxed;
+std::int64_t relaxation_steps(const scene::Scene& s) {
+  return std::llround(s.init.relax_time / s.run.dt);
 }
 
 }  // namespace
@@ -57,9 +52,27 @@ Physics physics_of(const scene::Scene& s) {
 Simulation::Simulation(const scene::Scene& scene, std::string run_dir)
     : scene_(scene), run_dir_(std::move(run_dir)) {
   const Box box(scene.box_length());
-  engine_ = std::make_unique<Engine>(initial_particles(scene, box, relax_wall_seconds_), box,
-                                     physics_of(scene));
-  observers_ = make_observers(scene, *engine_, run_dir_);
+  const auto n = static_cast<std::size_t>(scene.system.particles);
+  if (scene.init.from) {  // a user's state is taken as it is: no relaxation
+    engine_ = std::make_unique<Engine>(
+        io::parse_xyz(io::read_file(*scene.init.from), *scene.init.from, box, n), box,
+        physics_of(scene));
+    observers_ = make_observers(scene, *engine_, run_dir_);
+    for (auto& o : observers_) o->observe(*engine_);
+    return;
+  }
+  engine_ =
+      std::make_unique<Engine>(lattice_start(n, box, scene.init.temperature, scene.system.seed),
+                               box, relaxation_physics(physics_of(scene)));
+  relaxing_ = true;
+  if (relaxation_steps(scene) == 0) finish_relaxation();
+}
+
+void Simulation::finish_relaxation() {
+  engine_ = std::make_unique<Engine>(relaxed_state(engine_->particles()), engine_->box(),
+                                     physics_of(scene_));
+  relaxing_ = false;
+  observers_ = make_observers(scene_, *engine_, run_dir_);
   for (auto& o : observers_) o->observe(*engine_);
 }
 
@@ -73,6 +86,7 @@ void Simulation::write_outputs() const {
 void Simulation::write_checkpoint() const {
   std::ostringstream out;
   out.write(kCheckpointMagic, sizeof kCheckpointMagic);
+  write_pod(out, static_cast<std::int64_t>(relaxing_));
   Engine::Saved saved = engine_->save();
   write_pod(out, saved.step);
   write_pod(out, saved.heating_work_total);
@@ -107,13 +121,16 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   std::istringstream in(io::read_file(path));
   char magic[8];
   in.read(magic, 8);
-  if (in && std::equal(magic, magic + 7, kCheckpointMagic) && magic[7] != kCheckpointMagic[7])
+  const bool granular = in && std::equal(magic, magic + 7, kCheckpointMagic);
+  if (granular && !(kOldestReadableFormat <= magic[7] && magic[7] <= kCheckpointMagic[7]))
     throw io::IoError(fmt::format(
-        "'{}' is a granular checkpoint of format {}; this build reads format {} only: run the "
+        "'{}' is a granular checkpoint of format {}; this build reads formats {} to {}: run the "
         "scene again from the start",
-        path, magic[7], kCheckpointMagic[7]));
-  if (!in || !std::equal(magic, magic + 8, kCheckpointMagic))
-    throw io::IoError(fmt::format("'{}' is not a granular checkpoint", path));
+        path, magic[7], kOldestReadableFormat, kCheckpointMagic[7]));
+  if (!granular) throw io::IoError(fmt::format("'{}' is not a granular checkpoint", path));
+  std::int64_t relaxing = 0;  // format 4 saved production runs only
+  if (magic[7] >= '5') read_pod(in, relaxing);
+  sim.relaxing_ = relaxing != 0;
   Engine::Saved saved;
   read_pod(in, saved.step);
   read_pod(in, saved.heating_work_total);
@@ -143,6 +160,10 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   read_pod(in, saved.list_skin);
   read_pod(in, saved.list_first_step);
   const Box box(scene.box_length());
+  if (sim.relaxing_) {  // no observers yet: they start from the relaxed state
+    sim.engine_ = Engine::restore(std::move(saved), box, relaxation_physics(physics_of(scene)));
+    return sim;
+  }
   sim.engine_ = Engine::restore(std::move(saved), box, physics_of(scene));
   sim.observers_ = make_observers(scene, *sim.engine_, sim.run_dir_);
   for (auto& o : sim.observers_) o->load(in);
@@ -161,9 +182,53 @@ void Simulation::check_finite() const {
   }
 }
 
+bool Simulation::relax(const std::function<void(const Progress&)>& progress,
+                       const std::atomic<bool>* stop, ThreadChoice* threads) {
+  const std::int64_t end_step = relaxation_steps(scene_);
+  const auto start = Clock::now();
+  auto last_report = start, last_checkpoint = start;
+  const std::int64_t first_step = engine_->step_count();
+  const double start_time = engine_->time();
+  const double n = static_cast<double>(engine_->particles().size());
+  const double wall_before = relax_wall_seconds_;  // of earlier invocations
+  auto account_wall = [&] { relax_wall_seconds_ = wall_before + seconds_since(start); };
+  // Stretches of at most kPoll steps, as in run() (the bits do not depend on them); a stop waits
+  // at most 0.2 s at N = 350000. The paper's relaxation (N = 350000, 1e5 steps) takes minutes.
+  constexpr std::int64_t kPoll = 64, kWatchdogSteps = 1000;
+  while (engine_->step_count() < end_step) {
+    const std::int64_t s0 = engine_->step_count();
+    const std::int64_t steps = std::min(end_step - s0, kPoll - s0 % kPoll);
+    if (threads) omp_set_num_threads(threads->threads());
+    const auto stretch = Clock::now();
+    engine_->run_steps(steps);
+    if (threads) threads->record(n * static_cast<double>(steps), seconds_since(stretch));
+    const std::int64_t s = engine_->step_count();
+    if (s % kWatchdogSteps == 0 || s == end_step) check_finite();
+    const bool stopping = stop && stop->load();
+    if (stopping ||
+        (s < end_step && s % 256 == 0 && seconds_since(last_checkpoint) > kWallCheckpointSeconds)) {
+      account_wall();
+      write_checkpoint();
+      if (stopping) return false;
+      last_checkpoint = Clock::now();
+    }
+    if (progress && s % kPoll == 0 && seconds_since(last_report) > 0.5) {
+      last_report = Clock::now();
+      const double wall = seconds_since(start);
+      progress({engine_->time(), scene_.init.relax_time, start_time, wall,
+                n * static_cast<double>(s - first_step) / std::max(wall, 1e-9),
+                omp_get_max_threads(), /*relaxing=*/true});
+    }
+  }
+  account_wall();
+  finish_relaxation();
+  return true;
+}
+
 RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
                            const std::atomic<bool>* stop, std::int64_t max_steps,
                            ThreadChoice* threads) {
+  if (relaxing_ && !relax(progress, stop, threads)) return RunOutcome{};
   const double dt = scene_.run.dt;
   const std::int64_t end_step = std::llround(scene_.run.time / dt);
   const std::int64_t checkpoint_steps =
@@ -174,6 +239,7 @@ RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
   const auto start = Clock::now();
   auto last_report = start, last_checkpoint = start;
   const std::int64_t first_step = engine_->step_count();
+  const double start_time = engine_->time();
   const double n = static_cast<double>(engine_->particles().size());
   // The engine runs to the next step at which anything below can happen: an observer, the
   // watchdog, a checkpoint, the end or the step budget, and at least every kPoll steps the
@@ -216,7 +282,7 @@ RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
     if (progress && s % 64 == 0 && seconds_since(last_report) > 0.5) {
       last_report = Clock::now();
       const double wall = seconds_since(start);
-      progress({engine_->time(), scene_.run.time, wall,
+      progress({engine_->time(), scene_.run.time, start_time, wall,
                 n * static_cast<double>(s - first_step) / std::max(wall, 1e-9),
                 omp_get_max_threads()});
     }

@@ -17,29 +17,33 @@
 namespace granular::md {
 
 struct Progress {
-  double time = 0, end_time = 0;
+  double time = 0, end_time = 0;  // of the relaxation while `relaxing`
+  double start_time = 0;          // this invocation's first, for the rate (a resume's is later)
   double wall_seconds = 0;
   double atom_steps_per_second = 0;
   int threads = 0;  // of the steps just run
+  bool relaxing = false;
 };
 
 struct RunOutcome {
-  bool complete = false;    // false: stopped by a signal after writing a checkpoint
+  bool complete = false;    // false: stopped (a signal or max_steps) after writing a checkpoint
   double wall_seconds = 0;  // production loop only, this invocation
   std::int64_t steps = 0;   // production steps taken in this invocation
 };
 
 class Simulation {
  public:
-  // Builds the initial state (and relaxes it) for a fresh run into `run_dir`.
+  // Builds the initial state for a fresh run into `run_dir`: the scene's configuration file, or
+  // the lattice that run() first relaxes.
   Simulation(const scene::Scene& scene, std::string run_dir);
   // Continues from run_dir/checkpoint.bin; the result is bitwise that of an uninterrupted run.
   static Simulation resume(const scene::Scene& scene, std::string run_dir);
 
-  // Runs to [run] time. `stop` (set by a signal handler) makes it checkpoint and return early;
-  // so does reaching `max_steps` steps in this invocation (for batch slots), if >= 0. With
-  // `threads`, each stretch of steps runs on the count it chooses, and its time is recorded
-  // there (the bits are the same on any count).
+  // Runs the relaxation's steps left, then to [run] time. `stop` (set by a signal handler) makes
+  // it checkpoint and return early, in the relaxation too; so does reaching `max_steps`
+  // production steps in this invocation (for batch slots), if >= 0. With `threads`, each stretch
+  // of steps runs on the count it chooses, and its time is recorded there (the bits are the same
+  // on any count).
   RunOutcome run(const std::function<void(const Progress&)>& progress,
                  const std::atomic<bool>* stop = nullptr, std::int64_t max_steps = -1,
                  ThreadChoice* threads = nullptr);
@@ -47,7 +51,10 @@ class Simulation {
   void write_checkpoint() const;
   void write_outputs() const;  // every observer's file, atomically
 
+  // The production engine, or while relaxing() the relaxation's (elastic, noise-free).
   const Engine& engine() const { return *engine_; }
+  bool relaxing() const { return relaxing_; }
+  double relax_time() const { return scene_.init.relax_time; }
   const std::vector<std::unique_ptr<Observer>>& observers() const { return observers_; }
   double relax_wall_seconds() const { return relax_wall_seconds_; }
 
@@ -55,12 +62,19 @@ class Simulation {
   struct ResumeTag {};
   Simulation(ResumeTag, const scene::Scene& scene, std::string run_dir);
   void check_finite() const;  // NaN/Inf watchdog
+  // The relaxation's steps left, in stretches that progress, stop and checkpoint as the
+  // production's do; false where `stop` ended it first (a checkpoint then holds its state).
+  bool relax(const std::function<void(const Progress&)>& progress, const std::atomic<bool>* stop,
+             ThreadChoice* threads);
+  // The production engine from the relaxed state, and the observers' first samples.
+  void finish_relaxation();
 
   scene::Scene scene_;
   std::string run_dir_;
   std::unique_ptr<Engine> engine_;
   std::vector<std::unique_ptr<Observer>> observers_;
-  double relax_wall_seconds_ = 0;
+  bool relaxing_ = false;
+  double relax_wall_seconds_ = 0;       // accumulated over resumes
   double production_wall_seconds_ = 0;  // accumulated over resumes
 };
 

@@ -78,19 +78,30 @@ void assign_equal_speeds(Particles& p, double temperature, std::uint64_t seed) {
   }
 }
 
-Particles relaxed_lattice(std::size_t n, const Box& box, double temperature, std::uint64_t seed,
-                          Physics physics, std::int64_t steps) {
+Particles lattice_start(std::size_t n, const Box& box, double temperature, std::uint64_t seed) {
   Particles p = fcc_lattice(n, box, seed);
   assign_equal_speeds(p, temperature, seed);
+  return p;
+}
+
+Physics relaxation_physics(Physics physics) {
   physics.mu.reset();
   physics.xi.reset();
-  Engine relax(std::move(p), box, physics);
+  return physics;
+}
+
+Particles relaxed_state(Particles p) {
+  std::fill(p.ix.begin(), p.ix.end(), 0);
+  std::fill(p.iy.begin(), p.iy.end(), 0);
+  std::fill(p.iz.begin(), p.iz.end(), 0);
+  return p;
+}
+
+Particles relaxed_lattice(std::size_t n, const Box& box, double temperature, std::uint64_t seed,
+                          Physics physics, std::int64_t steps) {
+  Engine relax(lattice_start(n, box, temperature, seed), box, relaxation_physics(physics));
   relax.run_steps(steps);
-  Particles relaxed = relax.particles();
-  std::fill(relaxed.ix.begin(), relaxed.ix.end(), 0);
-  std::fill(relaxed.iy.begin(), relaxed.iy.end(), 0);
-  std::fill(relaxed.iz.begin(), relaxed.iz.end(), 0);
-  return relaxed;
+  return relaxed_state(relax.particles());
 }
 
 }  // namespace granular::md

@@ -32,6 +32,13 @@ Particles fcc_lattice(std::size_t n, const Box& box, std::uint64_t seed);
 void assign_equal_speeds(Particles& p, double temperature, std::uint64_t seed);
 
 struct Physics;
+// The protocol in its parts, for a relaxation run in stretches (md::Simulation): the lattice with
+// equal speeds; the relaxation's physics, the scene's without friction and heating (elastic,
+// noise-free); the relaxed state with its image counters restarted at zero.
+Particles lattice_start(std::size_t n, const Box& box, double temperature, std::uint64_t seed);
+Physics relaxation_physics(Physics physics);
+Particles relaxed_state(Particles p);
+
 // The whole protocol: fcc lattice, equal speeds at T, then `steps` steps of `physics` with its
 // friction and heating removed (elastic, noise-free); image counters restart at zero.
 Particles relaxed_lattice(std::size_t n, const Box& box, double temperature, std::uint64_t seed,

@@ -129,12 +129,18 @@ cp -r killed old_format
 printf '3' | dd of=old_format/checkpoint.bin bs=1 seek=7 conv=notrunc status=none
 cp old_format/checkpoint.bin old_checkpoint.bin
 expect_exit 4 "a checkpoint of an earlier format is refused" -- "$granular" run --resume old_format
-check "the refusal names the format" grep -q "checkpoint of format 3; this build reads format 4" err.txt
+check "the refusal names the format" grep -q "checkpoint of format 3; this build reads formats 4 to 5" err.txt
 check "the refused checkpoint is untouched" cmp -s old_format/checkpoint.bin old_checkpoint.bin
+# Format 4, the last before the relaxation's checkpoints, is still read: the same bytes less
+# format 5's phase (8 bytes after the magic).
+cp -r killed format4
+{ head -c 7 killed/checkpoint.bin; printf '4'; tail -c +17 killed/checkpoint.bin; } > format4/checkpoint.bin
 expect_exit 0 "the killed run resumes" -- "$granular" run --resume killed --threads 1
 for f in thermo.csv sonine.csv msd.csv; do
   check "$f after SIGKILL + resume equals the uninterrupted run" cmp -s straight/$f killed/$f
 done
+expect_exit 0 "a checkpoint of format 4 resumes" -- "$granular" run --resume format4 --threads 1
+check "to the uninterrupted run's thermo.csv" cmp -s straight/thermo.csv format4/thermo.csv
 
 # SIGINT writes a checkpoint and exits 130 with a resume hint.
 "$granular" run scene.toml -o interrupted >/dev/null 2>err.txt &
@@ -153,6 +159,25 @@ elif [ "$code" -eq 0 ]; then
 else
   echo "FAILED: SIGINT gave exit $code"; failures=$((failures + 1))
 fi
+
+# SIGINT during the relaxation checkpoints it too (the paper's takes minutes), and the resumed
+# run ends in the files of one straight through. The signal goes once the relaxation's progress
+# shows, so that it lands inside the relaxation (80000 steps of 1200 particles, about 2 s).
+sed -e 's/relax_time = 0.5/relax_time = 40.0/' -e 's/time = 8.0/time = 0.5/' scene.toml > long_relax.toml
+expect_exit 0 "a scene with a long relaxation runs" -- "$granular" run long_relax.toml -o relax_straight --threads 2
+"$granular" run long_relax.toml -o relax_stopped --threads 2 >/dev/null 2>err.txt &
+pid=$!
+for _ in $(seq 1 1000); do grep -q "relaxing:" err.txt 2>/dev/null && break; sleep 0.01; done
+kill -INT "$pid"
+wait "$pid"
+code=$?
+check "SIGINT during the relaxation exits 130" test "$code" -eq 130
+check "it says the relaxation was stopped" grep -q "stopped during the relaxation at t = .* of 40" err.txt
+check "it left a checkpoint and no samples" sh -c 'test -f relax_stopped/checkpoint.bin && test ! -e relax_stopped/thermo.csv'
+expect_exit 0 "the stopped relaxation resumes" -- "$granular" run --resume relax_stopped --threads 1
+for f in thermo.csv sonine.csv msd.csv; do
+  check "$f after a stopped relaxation equals the uninterrupted run" cmp -s relax_straight/$f relax_stopped/$f
+done
 
 # The resolved scene reproduces the run.
 expect_exit 0 "the resolved scene runs" -- "$granular" run straight/scene.toml -o again

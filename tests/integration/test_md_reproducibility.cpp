@@ -2,6 +2,7 @@
 // without the friction's books. And a scene without friction or heating builds neither.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -155,6 +156,62 @@ TEST(Reproducibility, ResumeWithoutFrictionBooksIsBitwiseIdentical) {
   scene::Scene s = scene::parse_scene(kScene, "test");
   s.observe.thermo_every.reset();
   expect_resume_is_bitwise(s, "_unbooked");
+}
+
+// The relaxation runs in stretches that can stop (a signal) and checkpoint like the production
+// run's. Stopped after its first stretch and resumed, the run ends in the bits of a run straight
+// through, outputs and all; before the relaxation ends no observer has sampled anything. A
+// mutant that resumes the relaxation with the scene's friction and heating, restarts it, or
+// skips its steps left fails this.
+TEST(Reproducibility, RelaxationStoppedAndResumedIsBitwiseIdentical) {
+  const scene::Scene s = scene::parse_scene(kScene, "test");
+  omp_set_num_threads(2);
+  md::Simulation straight(s, fresh_dir("relax_straight"));
+  ASSERT_TRUE(straight.relaxing());
+  straight.run(nullptr);
+  ASSERT_FALSE(straight.relaxing());
+
+  const std::string dir = fresh_dir("relax_stopped");
+  md::prepare_run_directory(dir, scene::to_toml(s));
+  {
+    md::Simulation first(s, dir);
+    const std::atomic<bool> stop{true};  // as if a signal came during the first stretch
+    EXPECT_FALSE(first.run(nullptr, &stop).complete);
+    EXPECT_TRUE(first.relaxing());
+    EXPECT_EQ(first.engine().step_count(), 64);  // one stretch of the relaxation's 1000 steps
+    EXPECT_TRUE(first.observers().empty());
+    EXPECT_FALSE(std::filesystem::exists(dir + "/thermo.csv"));
+  }
+  md::Simulation resumed = md::Simulation::resume(s, dir);
+  EXPECT_TRUE(resumed.relaxing());
+  EXPECT_EQ(resumed.engine().step_count(), 64);
+  EXPECT_TRUE(resumed.run(nullptr).complete);
+  EXPECT_EQ(resumed.engine().step_count(), straight.engine().step_count());
+  EXPECT_TRUE(same_bits(resumed.engine().particles(), straight.engine().particles()));
+  const std::string straight_dir = fresh_dir("relax_straight_out");
+  for (const auto& o : straight.observers()) o->write(straight_dir);
+  for (const char* f : {"thermo.csv", "sonine.csv", "msd.csv"})
+    EXPECT_EQ(io::read_file(dir + "/" + f), io::read_file(straight_dir + "/" + f)) << f;
+}
+
+// The relaxation in stretches is the protocol's relaxation in one call (relaxed_lattice, which
+// the benchmarks and fixtures take): a run of one production step from either start has the same
+// bits. A mutant that keeps the relaxation's image counters or relaxes with friction fails this.
+TEST(Reproducibility, RelaxationInStretchesIsTheProtocolInOneCall) {
+  scene::Scene s = scene::parse_scene(kScene, "test");
+  s.run.time = s.run.dt;  // one production step
+  omp_set_num_threads(2);
+  md::Simulation sim(s, fresh_dir("relax_stretches"));
+  sim.run(nullptr);
+  ASSERT_EQ(sim.engine().step_count(), 1);
+  const md::Box box(s.box_length());
+  const md::Physics physics = md::physics_of(s);
+  md::Engine one_call(md::relaxed_lattice(1500, box, s.init.temperature, s.system.seed, physics,
+                                          std::llround(s.init.relax_time / s.run.dt)),
+                      box, physics);
+  one_call.run_steps(1);
+  EXPECT_TRUE(same_bits(sim.engine().particles(), one_call.particles()));
+  EXPECT_EQ(sim.engine().particles().ix, one_call.particles().ix);
 }
 
 TEST(Scenes, WithoutFrictionOrHeatingNoFrictionOrRngCodeRuns) {
