@@ -12,11 +12,13 @@
 #include <unistd.h>
 
 #include "atomic_file.hpp"
+#include "child_process.hpp"
 #include "cli_helpers.hpp"
 #include "commands.hpp"
 #include "csv_reader.hpp"
 #include "exit_codes.hpp"
 #include "run_directory.hpp"
+#include "stop_signal.hpp"
 #include "toml_reader.hpp"
 #include "validate_runs.hpp"
 
@@ -203,28 +205,45 @@ Command add_campaign_command(CLI::App& cli) {
     fmt::print("campaign {}: {} runs, {} to do, {} in parallel\n", c.name, c.runs.size(),
                pending.size(), opt->jobs);
     std::atomic<std::size_t> next{0};
-    std::atomic<int> failures{0};
+    std::atomic<int> failures{0}, stopped{0};
+    // A stop (Ctrl-C, or SIGTERM to the campaign) is passed on to the runs, which checkpoint and
+    // exit 130; no run starts after it, and the same command later resumes them.
+    const std::atomic<bool>& stop = stop_on_signals();
     const std::string self = fmt::format("/proc/{}/exe", getpid());
+    const std::string threads = std::to_string(c.threads_per_run);
     std::vector<std::thread> workers;
     for (int w = 0; w < opt->jobs; ++w)
       workers.emplace_back([&] {
-        for (std::size_t k; (k = next++) < pending.size();) {
+        for (std::size_t k; !stop.load() && (k = next++) < pending.size();) {
           const std::string& name = pending[k];
-          const bool resume = fs::exists(dir + "/" + name + "/checkpoint.bin");
-          const std::string command =
+          const std::string run_dir = dir + "/" + name;
+          const bool resume = fs::exists(run_dir + "/checkpoint.bin");
+          const std::vector<std::string> argv =
               resume
-                  ? fmt::format("'{}' run --resume '{}/{}' --threads {} > '{}/{}.log' 2>&1", self,
-                                dir, name, c.threads_per_run, dir, name)
-                  : fmt::format("'{}' run '{}/{}.toml' -o '{}/{}' --threads {} > '{}/{}.log' 2>&1",
-                                self, dir, name, dir, name, c.threads_per_run, dir, name);
-          const int rc = std::system(command.c_str());
-          fmt::print("  {} {}\n", name,
-                     rc == 0 ? "done" : fmt::format("FAILED (see {}/{}.log)", dir, name));
-          if (rc != 0) ++failures;
+                  ? std::vector<std::string>{self, "run", "--resume", run_dir, "--threads", threads}
+                  : std::vector<std::string>{self,        "run",  run_dir + ".toml", "-o", run_dir,
+                                             "--threads", threads};
+          const ChildExit exit = run_child(argv, run_dir + ".log", stop);
+          if (exit.exited && exit.code == kOk) {
+            fmt::print("  {} done\n", name);
+          } else if (exit.exited && exit.code == kInterrupted) {
+            fmt::print("  {} stopped (checkpoint written)\n", name);
+            ++stopped;
+          } else {
+            fmt::print("  {} FAILED, {} (see {}.log)\n", name, exit.describe(), run_dir);
+            ++failures;
+          }
         }
       });
     for (auto& t : workers) t.join();
     if (failures > 0) return kNumerical;
+    if (stop.load() || stopped > 0) {
+      fmt::print(stderr,
+                 "granular: campaign stopped ({} runs checkpointed); the same command resumes "
+                 "it\n",
+                 stopped.load());
+      return kInterrupted;
+    }
     std::vector<std::string> dirs;
     for (const PlannedRun& p : c.runs) dirs.push_back(dir + "/" + p.name);
     const int golden = compare_golden(c, dir, opt->update_golden);

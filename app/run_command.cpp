@@ -1,7 +1,6 @@
 // granular run SCENE.toml [-o RUNDIR] [--threads N] | granular run --resume RUNDIR
 #include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -18,14 +17,10 @@
 #include "run_directory.hpp"
 #include "scene.hpp"
 #include "simulation.hpp"
+#include "stop_signal.hpp"
 
 namespace granular::app {
 namespace {
-
-std::atomic<bool> g_stop{false};
-extern "C" void request_stop(int) {
-  g_stop.store(true);
-}
 
 std::string format_duration(double s) {
   if (s >= 3600)
@@ -139,8 +134,7 @@ Command add_run_command(CLI::App& cli) {
     // of them slower (thread_choice.hpp). The bits are the same on any count.
     std::optional<md::ThreadChoice> choice;
     if (!chosen && !one_for_size && threads > 1) choice.emplace(threads);
-    std::signal(SIGINT, request_stop);
-    std::signal(SIGTERM, request_stop);
+    const std::atomic<bool>& stop = stop_on_signals();
     fmt::print(stderr, "granular: N = {}, phi = {:g}, L = {:.4g}, {} thread(s){}{}\n",
                s.system.particles, s.system.volume_fraction, s.box_length(), threads,
                one_for_size
@@ -152,7 +146,7 @@ Command add_run_command(CLI::App& cli) {
                resume ? ", resuming" : "");
     md::Simulation sim = resume ? md::Simulation::resume(s, dir) : md::Simulation(s, dir);
     const md::RunOutcome outcome =
-        sim.run(progress_printer(), &g_stop, -1, choice ? &*choice : nullptr);
+        sim.run(progress_printer(), &stop, -1, choice ? &*choice : nullptr);
     if (::isatty(STDERR_FILENO)) fmt::print(stderr, "\n");
     if (!outcome.complete) {
       fmt::print(stderr,

@@ -179,6 +179,32 @@ for f in thermo.csv sonine.csv msd.csv; do
   check "$f after a stopped relaxation equals the uninterrupted run" cmp -s relax_straight/$f relax_stopped/$f
 done
 
+# A campaign passes a stop on to its runs (here SIGTERM to the campaign alone, as a batch system
+# sends it; a Ctrl-C reaches the runs itself), starts no more runs, exits 130, and the same
+# command resumes it. Before, an interrupted run counted as failed and the next one started.
+cat > stop_campaign.toml <<'TOML'
+version = 1
+name = "stop"
+[[runs]]
+scene = "long_relax.toml"
+seeds = [1, 2]
+[validate]
+dsmc = false
+TOML
+"$granular" campaign stop_campaign.toml -o stopped_campaign --jobs 1 >campaign_out.txt 2>campaign_err.txt &
+pid=$!
+for _ in $(seq 1 1000); do grep -q "relaxing:" stopped_campaign/*.log 2>/dev/null && break; sleep 0.01; done
+kill -TERM "$pid"
+wait "$pid"
+code=$?
+check "a stopped campaign exits 130" test "$code" -eq 130
+check "its run was stopped, not failed" grep -q "long_relax_xi0.3_s1 stopped (checkpoint written)" campaign_out.txt
+check "and no other run started" test ! -e stopped_campaign/long_relax_xi0.3_s2.log
+check "it says how to resume" grep -q "the same command resumes it" campaign_err.txt
+"$granular" campaign stop_campaign.toml -o stopped_campaign --jobs 1 >campaign_out.txt 2>&1
+check "the same command resumes the campaign" grep -q "2 runs, 2 to do" campaign_out.txt
+check "and completes both runs" sh -c 'test -f stopped_campaign/long_relax_xi0.3_s1/summary.json && test -f stopped_campaign/long_relax_xi0.3_s2/summary.json'
+
 # The resolved scene reproduces the run.
 expect_exit 0 "the resolved scene runs" -- "$granular" run straight/scene.toml -o again
 check "running the resolved scene reproduces thermo.csv" cmp -s straight/thermo.csv again/thermo.csv
