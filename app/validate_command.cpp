@@ -17,6 +17,11 @@ int validate_runs(const std::vector<std::string>& dirs, const std::string& repor
                   const validate::LawOptions& options) {
   std::vector<validate::RunData> runs;
   for (const auto& d : dirs) {
+    if (!std::filesystem::exists(d + "/scene.toml"))
+      throw io::IoError(fmt::format(
+          "'{}' is not a run directory (no scene.toml): name directories that granular run "
+          "wrote",
+          d));
     runs.push_back(validate::load_run(d));
     if (!runs.back().complete)
       throw io::IoError(fmt::format("'{}' is not a complete run (no summary.json)", d));

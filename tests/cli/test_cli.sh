@@ -37,6 +37,9 @@ check "nothing is created for an unreadable scene" test ! -e missing_run
 mkdir foreign && echo keep > foreign/notes.txt
 expect_exit 4 "a foreign output directory is refused" -- "$granular" run scene.toml -o foreign
 check "the foreign directory is untouched" test "$(ls foreign)" = notes.txt
+expect_exit 4 "validate refuses a directory that holds no run" -- "$granular" validate foreign -o foreign_report
+check "the message names the directory and what is missing" grep -q "'foreign' is not a run directory (no scene.toml)" err.txt
+check "no report is written" test ! -e foreign_report
 expect_exit 2 "an unknown option is rejected" -- "$granular" run scene.toml --thread 2
 expect_exit 2 "a benchmark's particle number is checked" -- "$granular" bench md --sizes 4000,0 -o bad_bench
 check "the message names option, value and range" grep -q -- "--sizes = '4000,0': 0 is not a particle number (whole numbers from 100 to 1e8)" err.txt
