@@ -100,6 +100,20 @@ Command add_run_command(CLI::App& cli) {
     bool resume = !opt->resume.empty();
     if (resume) {
       dir = opt->resume;
+      namespace fs = std::filesystem;
+      if (!fs::exists(dir + "/scene.toml"))
+        throw io::IoError(fmt::format(
+            "--resume '{}': not a run directory (no scene.toml): name one that granular run wrote",
+            dir));
+      if (fs::exists(dir + "/summary.json")) {
+        fmt::print("granular: '{}' already holds a complete run; nothing to resume\n", dir);
+        return kOk;
+      }
+      if (!fs::exists(dir + "/checkpoint.bin"))
+        throw io::IoError(fmt::format(
+            "--resume '{}': the run stopped before its first checkpoint; start it again with: "
+            "granular run {}/scene.toml -o {}",
+            dir, dir, dir));
       s = scene::load_scene(dir + "/scene.toml");
     } else {
       s = opt->scene.empty() ? scene::parse_scene(scene::default_scene_toml(), "<default scene>")
