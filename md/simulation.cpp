@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -182,6 +183,22 @@ void Simulation::check_finite() const {
   }
 }
 
+std::string Simulation::lattice_start_hint() const {
+  const double nearest = fcc_nearest_site_distance(engine_->particles().size(), engine_->box());
+  const double R2 = scene_.potential.R2;
+  if (nearest >= R2) return "";
+  // Four sites per cubic cell of edge a, the nearest a / sqrt(2) apart: they clear R2 while
+  // phi = 4 (pi / 6) R1^3 / a^3 < (pi / 6) sqrt(2) (R1 / R2)^3.
+  const double clear_below =
+      std::numbers::pi / 6.0 * std::sqrt(2.0) * std::pow(scene_.potential.R1 / R2, 3);
+  return fmt::format(
+      ". It happened in the relaxation of the fcc start, whose nearest sites at [system] "
+      "volume_fraction = {:g} are {:.4g} apart, inside the shell (R2 = {:g}), whose energy "
+      "heated it: besides a smaller dt, a lower volume_fraction (a full lattice clears R2 below "
+      "{:.3g}) or a configuration to start from ([init] from) avoids that",
+      scene_.system.volume_fraction, nearest, R2, clear_below);
+}
+
 bool Simulation::relax(const std::function<void(const Progress&)>& progress,
                        const std::atomic<bool>* stop, ThreadChoice* threads) {
   const std::int64_t end_step = relaxation_steps(scene_);
@@ -200,7 +217,11 @@ bool Simulation::relax(const std::function<void(const Progress&)>& progress,
     const std::int64_t steps = std::min(end_step - s0, kPoll - s0 % kPoll);
     if (threads) omp_set_num_threads(threads->threads());
     const auto stretch = Clock::now();
-    engine_->run_steps(steps);
+    try {
+      engine_->run_steps(steps);
+    } catch (const NumericalError& e) {
+      throw NumericalError(e.what() + lattice_start_hint());
+    }
     if (threads) threads->record(n * static_cast<double>(steps), seconds_since(stretch));
     const std::int64_t s = engine_->step_count();
     if (s % kWatchdogSteps == 0 || s == end_step) check_finite();

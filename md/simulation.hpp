@@ -66,6 +66,9 @@ class Simulation {
   // production's do; false where `stop` ended it first (a checkpoint then holds its state).
   bool relax(const std::function<void(const Progress&)>& progress, const std::atomic<bool>* stop,
              ThreadChoice* threads);
+  // Where the fcc start's nearest sites lie inside the shell, what that does to the relaxation
+  // and what to change, for a numerical failure's message; else empty.
+  std::string lattice_start_hint() const;
   // The production engine from the relaxed state, and the observers' first samples.
   void finish_relaxation();
 

@@ -1,6 +1,7 @@
 #include "initial_state.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -53,6 +54,15 @@ Particles fcc_lattice(std::size_t n, const Box& box, std::uint64_t seed) {
     box.wrap(p.z[k]);
   }
   return p;
+}
+
+double fcc_nearest_site_distance(std::size_t n, const Box& box) {
+  const FccCells cells = fcc_cells(n);
+  std::array<double, 3> edge = {box.L / static_cast<double>(cells.nx),
+                                box.L / static_cast<double>(cells.ny),
+                                box.L / static_cast<double>(cells.nz)};
+  std::sort(edge.begin(), edge.end());
+  return 0.5 * std::hypot(edge[0], edge[1]);
 }
 
 void assign_equal_speeds(Particles& p, double temperature, std::uint64_t seed) {

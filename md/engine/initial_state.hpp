@@ -25,6 +25,9 @@ struct FccCells {
 FccCells fcc_cells(std::size_t n);
 
 Particles fcc_lattice(std::size_t n, const Box& box, std::uint64_t seed);
+// The nearest sites' distance in that lattice: sqrt(a_i^2 + a_j^2) / 2 for the two shortest cell
+// edges a = L / cells (a face diagonal's half).
+double fcc_nearest_site_distance(std::size_t n, const Box& box);
 
 // Equal speeds sqrt(3 T) in isotropic random directions, total momentum exactly zero: particles
 // come in pairs with opposite velocities (an odd N's last particle is at rest after removing the

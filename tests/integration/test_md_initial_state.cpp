@@ -1,11 +1,18 @@
-// The paper's initial state: no overlaps up to phi = 0.45, and relaxation to Maxwell-Boltzmann.
+// The paper's initial state: no overlaps up to phi = 0.45, relaxation to Maxwell-Boltzmann, and a
+// start inside the shell named as such.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 
+#include <fmt/format.h>
+
+#include "initial_state.hpp"
 #include "md_fixtures.hpp"
+#include "scene.hpp"
+#include "simulation.hpp"
 #include "sonine.hpp"
 
 using namespace granular;
@@ -111,6 +118,42 @@ TEST(InitialState, DensePackingsAtPhi050And060Succeed) {
     const md::Particles p = fixtures::relaxed_fluid(2048, phi, 1.0, 0.5, 3, box);
     EXPECT_GT(closest_pair(p, box), 1.0) << "phi = " << phi;
   }
+}
+
+// Above phi = 0.556 a full fcc lattice's nearest sites lie inside the shell, and at phi = 0.70
+// (1.019 apart, V = 18 V0 a pair) their energy heats the relaxation past what dt = 0.0005 can
+// step (T ~ 470 after three steps at N = 4000). The run stops with a message that names the
+// start, the field and its value, and the ways out; dt = 0.0001 carries the same start through
+// (so the failure is the step's, not the protocol's). Below the shell's reach the hint is absent.
+TEST(InitialState, AStartInsideTheShellFailsNamingTheLattice) {
+  auto scene_at = [](double phi, double dt) {
+    return scene::parse_scene(fmt::format("version = 1\n[system]\nparticles = 500\n"
+                                          "volume_fraction = {}\n[init]\nrelax_time = 0.05\n"
+                                          "[run]\ntime = 0.01\ndt = {}\n",
+                                          phi, dt),
+                              "dense");
+  };
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "granular_test_dense_start").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  md::Simulation failing(scene_at(0.70, 0.0005), dir);
+  try {
+    failing.run(nullptr);
+    ADD_FAILURE() << "the relaxation at phi = 0.70 and dt = 0.0005 was expected to fail";
+  } catch (const md::NumericalError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("inside the hard core"), std::string::npos) << what;
+    EXPECT_NE(what.find("relaxation of the fcc start, whose nearest sites at [system] "
+                        "volume_fraction = 0.7 are 1.019 apart, inside the shell (R2 = 1.1)"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("clears R2 below 0.556"), std::string::npos) << what;
+  }
+  md::Simulation small_steps(scene_at(0.70, 0.0001), dir);
+  EXPECT_TRUE(small_steps.run(nullptr).complete);
+  EXPECT_LT(md::fcc_nearest_site_distance(500, failing.engine().box()), 1.1);
+  EXPECT_GT(md::fcc_nearest_site_distance(500, md::Box(std::cbrt(500 * M_PI / 6.0 / 0.55))), 1.1);
 }
 
 // Equal speeds have a2 = 3/5 - 1 = -0.4; elastic collisions relax the distribution to
