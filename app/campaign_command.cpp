@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <thread>
 
@@ -204,6 +205,7 @@ Command add_campaign_command(CLI::App& cli) {
     }
     fmt::print("campaign {}: {} runs, {} to do, {} in parallel\n", c.name, c.runs.size(),
                pending.size(), opt->jobs);
+    std::fflush(stdout);
     std::atomic<std::size_t> next{0};
     std::atomic<int> failures{0}, stopped{0};
     // A stop (Ctrl-C, or SIGTERM to the campaign) is passed on to the runs, which checkpoint and
@@ -233,6 +235,7 @@ Command add_campaign_command(CLI::App& cli) {
             fmt::print("  {} FAILED, {} (see {}.log)\n", name, exit.describe(), run_dir);
             ++failures;
           }
+          std::fflush(stdout);  // a campaign's log file shows each run as it ends, not at exit
         }
       });
     for (auto& t : workers) t.join();
