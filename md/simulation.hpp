@@ -18,7 +18,7 @@ namespace granular::md {
 
 struct Progress {
   double time = 0, end_time = 0;  // of the relaxation while `relaxing`
-  double start_time = 0;          // this invocation's first, for the rate (a resume's is later)
+  double start_time = 0;          // this invocation's first, for the ETA (a resume's is later)
   double wall_seconds = 0;
   double atom_steps_per_second = 0;
   int threads = 0;  // of the steps just run
