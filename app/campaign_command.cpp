@@ -247,6 +247,7 @@ Command add_campaign_command(CLI::App& cli) {
                  stopped.load());
       return kInterrupted;
     }
+    stop_on_signals_no_more();  // the runs are done: Ctrl-C during the validation ends it at once
     std::vector<std::string> dirs;
     for (const PlannedRun& p : c.runs) dirs.push_back(dir + "/" + p.name);
     const int golden = compare_golden(c, dir, opt->update_golden);

@@ -20,4 +20,9 @@ const std::atomic<bool>& stop_on_signals() {
   return g_stop;
 }
 
+void stop_on_signals_no_more() {
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
+
 }  // namespace granular::app

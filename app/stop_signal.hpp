@@ -6,7 +6,10 @@
 
 namespace granular::app {
 
-// Installs the handlers (once) and returns the flag they set.
+// Installs the handlers and returns the flag they set.
 const std::atomic<bool>& stop_on_signals();
+// The default actions again, for work that has nothing to checkpoint (a campaign's validation,
+// whose files are written whole): a signal then ends the process at once.
+void stop_on_signals_no_more();
 
 }  // namespace granular::app
