@@ -26,6 +26,9 @@ constexpr char kCheckpointMagic[8] = {'G', 'R', 'N', 'C', 'K', 'P', 'T', '5'};
 constexpr char kOldestReadableFormat = '4';
 // Without [run] checkpoint_every, a checkpoint is still written every few minutes of wall time.
 constexpr double kWallCheckpointSeconds = 300.0;
+// The progress, stop and wall-clock checks run at least every kPoll steps (tested every step
+// before: a stop request now waits at most 0.2 s at N = 350000, under a millisecond at N = 1000).
+constexpr std::int64_t kPoll = 64;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -183,6 +186,15 @@ void Simulation::check_finite() const {
   }
 }
 
+void Simulation::run_stretch(std::int64_t steps, ThreadChoice* threads) {
+  if (threads) omp_set_num_threads(threads->threads());
+  const auto start = Clock::now();
+  engine_->run_steps(steps);
+  if (threads)
+    threads->record(static_cast<double>(engine_->particles().size()) * static_cast<double>(steps),
+                    seconds_since(start));
+}
+
 std::string Simulation::lattice_start_hint() const {
   const double nearest = fcc_nearest_site_distance(engine_->particles().size(), engine_->box());
   const double R2 = scene_.potential.R2;
@@ -209,20 +221,16 @@ bool Simulation::relax(const std::function<void(const Progress&)>& progress,
   const double n = static_cast<double>(engine_->particles().size());
   const double wall_before = relax_wall_seconds_;  // of earlier invocations
   auto account_wall = [&] { relax_wall_seconds_ = wall_before + seconds_since(start); };
-  // Stretches of at most kPoll steps, as in run() (the bits do not depend on them); a stop waits
-  // at most 0.2 s at N = 350000. The paper's relaxation (N = 350000, 1e5 steps) takes minutes.
-  constexpr std::int64_t kPoll = 64, kWatchdogSteps = 1000;
+  // Stretches of at most kPoll steps, as in run() (the bits do not depend on them). The paper's
+  // relaxation (N = 350000, 1e5 steps) takes minutes.
+  constexpr std::int64_t kWatchdogSteps = 1000;
   while (engine_->step_count() < end_step) {
     const std::int64_t s0 = engine_->step_count();
-    const std::int64_t steps = std::min(end_step - s0, kPoll - s0 % kPoll);
-    if (threads) omp_set_num_threads(threads->threads());
-    const auto stretch = Clock::now();
     try {
-      engine_->run_steps(steps);
+      run_stretch(std::min(end_step - s0, kPoll - s0 % kPoll), threads);
     } catch (const NumericalError& e) {
       throw NumericalError(e.what() + lattice_start_hint());
     }
-    if (threads) threads->record(n * static_cast<double>(steps), seconds_since(stretch));
     const std::int64_t s = engine_->step_count();
     if (s % kWatchdogSteps == 0 || s == end_step) check_finite();
     const bool stopping = stop && stop->load();
@@ -264,11 +272,8 @@ RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
   const double n = static_cast<double>(engine_->particles().size());
   // The engine runs to the next step at which anything below can happen: an observer, the
   // watchdog, a checkpoint, the end or the step budget, and at least every kPoll steps the
-  // progress, stop and wall-clock checks (tested every step before, now at most kPoll = 64 steps
-  // apart: a stop request waits at most 0.2 s at N = 350000, under a millisecond at N = 1000).
-  // Between them a frictionless, unheated engine fuses each step's second half-kick with the
-  // next one's first.
-  constexpr std::int64_t kPoll = 64;
+  // progress, stop and wall-clock checks. Between them a frictionless, unheated engine fuses
+  // each step's second half-kick with the next one's first.
   auto steps_to_next_event = [&](std::int64_t s) {
     auto to_multiple = [s](std::int64_t every) { return every - s % every; };
     std::int64_t k = std::min({end_step - s, to_multiple(kPoll), to_multiple(watchdog_steps)});
@@ -279,11 +284,7 @@ RunOutcome Simulation::run(const std::function<void(const Progress&)>& progress,
   };
   RunOutcome outcome;
   while (engine_->step_count() < end_step) {
-    const std::int64_t steps = steps_to_next_event(engine_->step_count());
-    if (threads) omp_set_num_threads(threads->threads());
-    const auto stretch = Clock::now();
-    engine_->run_steps(steps);
-    if (threads) threads->record(n * static_cast<double>(steps), seconds_since(stretch));
+    run_stretch(steps_to_next_event(engine_->step_count()), threads);
     const std::int64_t s = engine_->step_count();
     if (s % watchdog_steps == 0) check_finite();
     for (auto& o : observers_)

@@ -62,6 +62,8 @@ class Simulation {
   struct ResumeTag {};
   Simulation(ResumeTag, const scene::Scene& scene, std::string run_dir);
   void check_finite() const;  // NaN/Inf watchdog
+  // `steps` steps on the count `threads` chooses, if any, and their time recorded there.
+  void run_stretch(std::int64_t steps, ThreadChoice* threads);
   // The relaxation's steps left, in stretches that progress, stop and checkpoint as the
   // production's do; false where `stop` ended it first (a checkpoint then holds its state).
   bool relax(const std::function<void(const Progress&)>& progress, const std::atomic<bool>* stop,
