@@ -98,6 +98,7 @@ Command add_run_command(CLI::App& cli) {
     scene::Scene s;
     std::string dir;
     bool resume = !opt->resume.empty();
+    std::optional<md::Particles> start;  // [init] from's, for a fresh run
     if (resume) {
       dir = opt->resume;
       namespace fs = std::filesystem;
@@ -121,6 +122,9 @@ Command add_run_command(CLI::App& cli) {
       dir = !opt->out.empty()    ? opt->out
             : opt->scene.empty() ? "runs/default"
                                  : "runs/" + std::filesystem::path(opt->scene).stem().string();
+      // A configuration to start from is read before the run directory is touched: bad input
+      // loses nothing.
+      if (s.init.from) start = md::read_start_configuration(s);
       switch (md::prepare_run_directory(dir, scene::to_toml(s))) {
         case md::RunDirectoryState::kComplete:
           fmt::print("granular: '{}' already holds this complete run; nothing to do\n", dir);
@@ -158,7 +162,8 @@ Command add_run_command(CLI::App& cli) {
                           "--threads N to fix the count)"
                         : "",
                resume ? ", resuming" : "");
-    md::Simulation sim = resume ? md::Simulation::resume(s, dir) : md::Simulation(s, dir);
+    md::Simulation sim =
+        resume ? md::Simulation::resume(s, dir) : md::Simulation(s, dir, std::move(start));
     const md::RunOutcome outcome =
         sim.run(progress_printer(), &stop, -1, choice ? &*choice : nullptr);
     if (::isatty(STDERR_FILENO)) fmt::print(stderr, "\n");

@@ -53,14 +53,23 @@ Physics physics_of(const scene::Scene& s) {
   return ph;
 }
 
-Simulation::Simulation(const scene::Scene& scene, std::string run_dir)
+Particles read_start_configuration(const scene::Scene& s) {
+  try {
+    return io::parse_xyz(io::read_file(*s.init.from), *s.init.from, Box(s.box_length()),
+                         static_cast<std::size_t>(s.system.particles));
+  } catch (const io::IoError& e) {  // the user's input, not our output: bad input
+    throw scene::SceneError(fmt::format("[init] from = \"{}\": {}", *s.init.from, e.what()));
+  }
+}
+
+Simulation::Simulation(const scene::Scene& scene, std::string run_dir,
+                       std::optional<Particles> start)
     : scene_(scene), run_dir_(std::move(run_dir)) {
   const Box box(scene.box_length());
   const auto n = static_cast<std::size_t>(scene.system.particles);
   if (scene.init.from) {  // a user's state is taken as it is: no relaxation
-    engine_ = std::make_unique<Engine>(
-        io::parse_xyz(io::read_file(*scene.init.from), *scene.init.from, box, n), box,
-        physics_of(scene));
+    engine_ = std::make_unique<Engine>(start ? std::move(*start) : read_start_configuration(scene),
+                                       box, physics_of(scene));
     observers_ = make_observers(scene, *engine_, run_dir_);
     for (auto& o : observers_) o->observe(*engine_);
     return;

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,9 +34,11 @@ struct RunOutcome {
 
 class Simulation {
  public:
-  // Builds the initial state for a fresh run into `run_dir`: the scene's configuration file, or
-  // the lattice that run() first relaxes.
-  Simulation(const scene::Scene& scene, std::string run_dir);
+  // Builds the initial state for a fresh run into `run_dir`: the scene's configuration file
+  // (`start`, if the caller has read it already: read_start_configuration), or the lattice that
+  // run() first relaxes.
+  Simulation(const scene::Scene& scene, std::string run_dir,
+             std::optional<Particles> start = std::nullopt);
   // Continues from run_dir/checkpoint.bin; the result is bitwise that of an uninterrupted run.
   static Simulation resume(const scene::Scene& scene, std::string run_dir);
 
@@ -84,6 +87,11 @@ class Simulation {
 };
 
 Physics physics_of(const scene::Scene& scene);
+
+// The configuration that [init] from names, checked against the scene (particle count, finite
+// numbers): a scene::SceneError that names the file, the line and what is wrong, so that a run
+// can refuse it before it writes anything.
+Particles read_start_configuration(const scene::Scene& scene);
 
 // Writes summary.json for a finished run: `threads` its team, at most; with `choice`, how the
 // count followed the load.

@@ -41,6 +41,21 @@ expect_exit 4 "validate refuses a directory that holds no run" -- "$granular" va
 check "the message names the directory and what is missing" grep -q "'foreign' is not a run directory (no scene.toml)" err.txt
 check "no report is written" test ! -e foreign_report
 expect_exit 2 "an unknown option is rejected" -- "$granular" run scene.toml --thread 2
+# A configuration to start from that does not fit the scene is bad input too: refused before
+# the run directory exists.
+printf '2\nProperties=species:S:1:pos:R:3:velo:R:3\nG 1 1 1 0 0 0\nG 3 3 3 0 0 0\n' > two.xyz
+sed 's/relax_time = 0.5/from = "two.xyz"/' scene.toml > from_two.toml
+expect_exit 2 "a start configuration of the wrong size is rejected" -- "$granular" run from_two.toml -o from_two_run
+check "the message names the file, its line and the mismatch" grep -q 'from = "two.xyz": two.xyz:1: holds 2 particles but \[system\] particles = 1200' err.txt
+check "nothing is created for a rejected start" test ! -e from_two_run
+# A frame of one run starts another: its first thermo row is the frame's state (T, the energies).
+sed -e 's/time = 8.0/time = 1.0/' -e 's/^msd_every = 0.1$/msd_every = 0.1\ntrajectory = { every = 1.0 }/' scene.toml > framed.toml
+expect_exit 0 "a run writes its frames" -- "$granular" run framed.toml -o framed_run
+printf '%s\n' "$(sed -e 's/relax_time = 0.5/from = "framed_run\/frames\/frame_0000002000.xyz"/' -e 's/time = 8.0/time = 0.1/' scene.toml)" > from_frame.toml
+expect_exit 0 "a scene starts from a frame" -- "$granular" run from_frame.toml -o from_frame_run
+row_then=$(grep '^1,' framed_run/thermo.csv | cut -d, -f2-5)
+row_now=$(sed -n 2p from_frame_run/thermo.csv | cut -d, -f2-5)
+check "its first thermo row is the frame's state" test -n "$row_then" -a "$row_then" = "$row_now"
 expect_exit 2 "a benchmark's particle number is checked" -- "$granular" bench md --sizes 4000,0 -o bad_bench
 check "the message names option, value and range" grep -q -- "--sizes = '4000,0': 0 is not a particle number (whole numbers from 100 to 1e8)" err.txt
 check "nothing is created for a rejected benchmark" test ! -e bad_bench
