@@ -195,6 +195,7 @@ Command add_campaign_command(CLI::App& cli) {
     const Campaign c = load_campaign(opt->file);
     const std::string dir = opt->out.empty() ? "runs/" + c.name : opt->out;
     fs::create_directories(dir);
+    const md::DirectoryLock lock(dir);  // a second campaign here would run every run twice
     std::vector<std::string> pending;
     for (const PlannedRun& p : c.runs) {
       const std::string run_dir = dir + "/" + p.name;

@@ -98,7 +98,8 @@ Command add_run_command(CLI::App& cli) {
     scene::Scene s;
     std::string dir;
     bool resume = !opt->resume.empty();
-    std::optional<md::Particles> start;  // [init] from's, for a fresh run
+    std::optional<md::Particles> start;     // [init] from's, for a fresh run
+    std::optional<md::DirectoryLock> lock;  // held until the process ends
     if (resume) {
       dir = opt->resume;
       namespace fs = std::filesystem;
@@ -110,6 +111,7 @@ Command add_run_command(CLI::App& cli) {
         fmt::print("granular: '{}' already holds a complete run; nothing to resume\n", dir);
         return kOk;
       }
+      lock.emplace(dir);  // before the checkpoint's test: a run in progress may not have one yet
       if (!fs::exists(dir + "/checkpoint.bin"))
         throw io::IoError(fmt::format(
             "--resume '{}': the run stopped before its first checkpoint; start it again with: "
@@ -130,6 +132,7 @@ Command add_run_command(CLI::App& cli) {
           fmt::print("granular: '{}' already holds this complete run; nothing to do\n", dir);
           return kOk;
         case md::RunDirectoryState::kIncomplete:
+          lock.emplace(dir);  // not a run that another process is making
           if (!std::filesystem::exists(dir + "/checkpoint.bin")) break;  // died before any: redo
           fmt::print(stderr,
                      "granular: '{}' holds an unfinished run of this scene; continue it "
@@ -137,6 +140,7 @@ Command add_run_command(CLI::App& cli) {
                      dir, dir);
           return kBadInput;
         case md::RunDirectoryState::kFresh:
+          lock.emplace(dir);
           break;
       }
     }

@@ -1,5 +1,11 @@
 #include "run_directory.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -36,6 +42,27 @@ RunDirectoryState prepare_run_directory(const std::string& dir, const std::strin
   }
   io::write_file_atomically(dir + "/scene.toml", scene_toml);
   return RunDirectoryState::kFresh;
+}
+
+DirectoryLock::DirectoryLock(const std::string& dir) {
+  const std::string path = dir + "/.lock";
+  // Close-on-exec: a campaign's runs must not inherit, and so keep, the campaign's lock.
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw io::IoError(fmt::format("cannot open '{}': {}", path, std::strerror(errno)));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    ::close(fd_);
+    if (error == EWOULDBLOCK)
+      throw io::IoError(fmt::format(
+          "'{}' is in use by another granular process (it holds '{}'): wait for it, or stop it "
+          "(Ctrl-C or kill -TERM) and resume",
+          dir, path));
+    throw io::IoError(fmt::format("cannot lock '{}': {}", path, std::strerror(error)));
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  ::close(fd_);  // releases the lock
 }
 
 }  // namespace granular::md

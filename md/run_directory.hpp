@@ -5,6 +5,7 @@
 //   msd.csv        t,msd                 tagged.csv t,tag,x,y,z,vx,vy,vz (unwrapped)
 //   frames/        extended-XYZ frames   checkpoint.bin  the latest checkpoint
 //   summary.json   written last: its presence marks a complete run
+//   .lock          held (flock) while a process runs in the directory
 #pragma once
 
 #include <string>
@@ -16,5 +17,20 @@ enum class RunDirectoryState { kFresh, kIncomplete, kComplete };
 // Creates `dir` (or accepts an empty one) and writes scene.toml; or recognises a run directory
 // of the same scene. Throws io::IoError for anything else, before writing anything.
 RunDirectoryState prepare_run_directory(const std::string& dir, const std::string& scene_toml);
+
+// An exclusive lock on a directory for as long as this object lives (flock on DIR/.lock, which
+// the kernel releases when the process ends, however it ends): a second process that would run
+// the same run, or the same campaign, is refused instead of repeating the work beside the first.
+// Throws io::IoError naming the directory where another process holds it.
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const std::string& dir);
+  ~DirectoryLock();
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 }  // namespace granular::md

@@ -187,14 +187,19 @@ fi
 # shows, so that it lands inside the relaxation (80000 steps of 1200 particles, about 2 s).
 sed -e 's/relax_time = 0.5/relax_time = 40.0/' -e 's/time = 8.0/time = 0.5/' scene.toml > long_relax.toml
 expect_exit 0 "a scene with a long relaxation runs" -- "$granular" run long_relax.toml -o relax_straight --threads 2
-"$granular" run long_relax.toml -o relax_stopped --threads 2 >/dev/null 2>err.txt &
+"$granular" run long_relax.toml -o relax_stopped --threads 2 >/dev/null 2>relax_err.txt &
 pid=$!
-for _ in $(seq 1 1000); do grep -q "relaxing:" err.txt 2>/dev/null && break; sleep 0.01; done
+for _ in $(seq 1 1000); do grep -q "relaxing:" relax_err.txt 2>/dev/null && break; sleep 0.01; done
+# While it runs, its directory is its own: a second run, or a resume, is refused (a campaign
+# started twice would otherwise run every run twice, side by side).
+expect_exit 4 "a second run of a directory in use is refused" -- "$granular" run long_relax.toml -o relax_stopped
+check "the message says the directory is in use" grep -q "'relax_stopped' is in use by another granular process" err.txt
+expect_exit 4 "so is a resume of it" -- "$granular" run --resume relax_stopped
 kill -INT "$pid"
 wait "$pid"
 code=$?
 check "SIGINT during the relaxation exits 130" test "$code" -eq 130
-check "it says the relaxation was stopped" grep -q "stopped during the relaxation at t = .* of 40" err.txt
+check "it says the relaxation was stopped" grep -q "stopped during the relaxation at t = .* of 40" relax_err.txt
 check "it left a checkpoint and no samples" sh -c 'test -f relax_stopped/checkpoint.bin && test ! -e relax_stopped/thermo.csv'
 expect_exit 0 "the stopped relaxation resumes" -- "$granular" run --resume relax_stopped --threads 1
 for f in thermo.csv sonine.csv msd.csv; do
@@ -216,6 +221,8 @@ TOML
 "$granular" campaign stop_campaign.toml -o stopped_campaign --jobs 1 >campaign_out.txt 2>campaign_err.txt &
 pid=$!
 for _ in $(seq 1 1000); do grep -q "relaxing:" stopped_campaign/*.log 2>/dev/null && break; sleep 0.01; done
+expect_exit 4 "the same campaign started twice is refused" -- "$granular" campaign stop_campaign.toml -o stopped_campaign --jobs 1
+check "the message says the campaign directory is in use" grep -q "'stopped_campaign' is in use by another granular process" err.txt
 kill -TERM "$pid"
 wait "$pid"
 code=$?
