@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstring>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -47,22 +46,24 @@ RunDirectoryState prepare_run_directory(const std::string& dir, const std::strin
 DirectoryLock::DirectoryLock(const std::string& dir) {
   const std::string path = dir + "/.lock";
   // Close-on-exec: a campaign's runs must not inherit, and so keep, the campaign's lock.
+  // A directory that cannot hold the lock (read-only, or a file system without flock) goes
+  // unlocked: the lock guards against a mistake, and the run's own writes report real errors.
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw io::IoError(fmt::format("cannot open '{}': {}", path, std::strerror(errno)));
+  if (fd_ < 0) return;
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int error = errno;
     ::close(fd_);
+    fd_ = -1;
     if (error == EWOULDBLOCK)
       throw io::IoError(fmt::format(
           "'{}' is in use by another granular process (it holds '{}'): wait for it, or stop it "
           "(Ctrl-C or kill -TERM) and resume",
           dir, path));
-    throw io::IoError(fmt::format("cannot lock '{}': {}", path, std::strerror(error)));
   }
 }
 
 DirectoryLock::~DirectoryLock() {
-  ::close(fd_);  // releases the lock
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
 }
 
 }  // namespace granular::md
