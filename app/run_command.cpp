@@ -103,10 +103,7 @@ Command add_run_command(CLI::App& cli) {
     if (resume) {
       dir = opt->resume;
       namespace fs = std::filesystem;
-      if (!fs::exists(dir + "/scene.toml"))
-        throw io::IoError(fmt::format(
-            "--resume '{}': not a run directory (no scene.toml): name one that granular run wrote",
-            dir));
+      md::require_run_directory(dir);
       if (fs::exists(dir + "/summary.json")) {
         fmt::print("granular: '{}' already holds a complete run; nothing to resume\n", dir);
         return kOk;

@@ -1,6 +1,4 @@
 // granular validate RUNDIR... [-o REPORTDIR]: judge MD runs against the laws; exit 1 on a failure.
-#include <filesystem>
-
 #include <fmt/format.h>
 
 #include "atomic_file.hpp"
@@ -9,6 +7,7 @@
 #include "exit_codes.hpp"
 #include "laws.hpp"
 #include "report.hpp"
+#include "run_directory.hpp"
 #include "validate_runs.hpp"
 
 namespace granular::app {
@@ -17,11 +16,7 @@ int validate_runs(const std::vector<std::string>& dirs, const std::string& repor
                   const validate::LawOptions& options) {
   std::vector<validate::RunData> runs;
   for (const auto& d : dirs) {
-    if (!std::filesystem::exists(d + "/scene.toml"))
-      throw io::IoError(fmt::format(
-          "'{}' is not a run directory (no scene.toml): name directories that granular run "
-          "wrote",
-          d));
+    md::require_run_directory(d);
     runs.push_back(validate::load_run(d));
     if (!runs.back().complete)
       throw io::IoError(fmt::format("'{}' is not a complete run (no summary.json)", d));

@@ -43,6 +43,12 @@ RunDirectoryState prepare_run_directory(const std::string& dir, const std::strin
   return RunDirectoryState::kFresh;
 }
 
+void require_run_directory(const std::string& dir) {
+  if (!fs::exists(dir + "/scene.toml"))
+    throw io::IoError(fmt::format(
+        "'{}' is not a run directory (no scene.toml): name one that granular run wrote", dir));
+}
+
 DirectoryLock::DirectoryLock(const std::string& dir) {
   const std::string path = dir + "/.lock";
   // Close-on-exec: a campaign's runs must not inherit, and so keep, the campaign's lock.

@@ -18,6 +18,10 @@ enum class RunDirectoryState { kFresh, kIncomplete, kComplete };
 // of the same scene. Throws io::IoError for anything else, before writing anything.
 RunDirectoryState prepare_run_directory(const std::string& dir, const std::string& scene_toml);
 
+// Throws io::IoError unless `dir` holds a run's scene.toml: for the verbs that read a run
+// directory (`run --resume`, `validate`), before they read anything else.
+void require_run_directory(const std::string& dir);
+
 // An exclusive lock on a directory for as long as this object lives (flock on DIR/.lock, which
 // the kernel releases when the process ends, however it ends): a second process that would run
 // the same run, or the same campaign, is refused instead of repeating the work beside the first.

@@ -160,7 +160,7 @@ done
 expect_exit 0 "a checkpoint of format 4 resumes" -- "$granular" run --resume format4 --threads 1
 check "to the uninterrupted run's thermo.csv" cmp -s straight/thermo.csv format4/thermo.csv
 expect_exit 4 "--resume of a directory that holds no run is refused" -- "$granular" run --resume no_such_run
-check "the message says it is not a run directory" grep -q "'no_such_run': not a run directory" err.txt
+check "the message says it is not a run directory" grep -q "'no_such_run' is not a run directory (no scene.toml)" err.txt
 expect_exit 0 "--resume of a complete run has nothing to do" -- "$granular" run --resume straight
 check "and says so" grep -q "already holds a complete run; nothing to resume" out.txt
 
