@@ -128,9 +128,9 @@ void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, st
             kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
       if constexpr (kHalfKick) ux += h * fx[i], uy += h * fy[i], uz += h * fz[i];
       partial[0][l] += ux * ux + uy * uy + uz * uz;
-      ux += amplitude_ * (to_unit32(kicks.word[0][l]) - 0.5);
-      uy += amplitude_ * (to_unit32(kicks.word[1][l]) - 0.5);
-      uz += amplitude_ * (to_unit32(kicks.word[2][l]) - 0.5);
+      ux += amplitude_ * centred_unit32(kicks.word[0][l]);
+      uy += amplitude_ * centred_unit32(kicks.word[1][l]);
+      uz += amplitude_ * centred_unit32(kicks.word[2][l]);
       partial[1][l] += ux;
       partial[2][l] += uy;
       partial[3][l] += uz;

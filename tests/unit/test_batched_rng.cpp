@@ -100,6 +100,21 @@ TEST(BatchedRng, KickLanesAreTheMdKicks) {
     }
 }
 
+// The heating draws its kicks as centred_unit32(w), which must be to_unit32(w) - 0.5 to the bit
+// (the trajectories' bits rest on it): at the ends and the middle of the range, where the sign
+// flips, and on 2^20 words, one for each value of the top 20 bits.
+TEST(BatchedRng, CentredUniformIsTheUniformLessAHalf) {
+  for (const std::uint32_t w : {0u, 1u, 0x7fffffffu, 0x80000000u, 0x80000001u, 0xffffffffu})
+    ASSERT_EQ(centred_unit32(w), to_unit32(w) - 0.5) << w;
+  for (std::uint32_t k = 0; k < (1u << 20); ++k) {
+    const std::uint32_t w =
+        (k << 12) | ((k * 2654435761u) >> 20);  // every top 20 bits, low 12 mixed
+    ASSERT_EQ(centred_unit32(w), to_unit32(w) - 0.5) << w;
+  }
+  EXPECT_EQ(centred_unit32(0u), -0.5);
+  EXPECT_LT(centred_unit32(0xffffffffu), 0.5);
+}
+
 TEST(BatchedRng, StreamsAreReproducibleAndDistinct) {
   BatchedRng a(9, Stream::kDsmcNoise), b(9, Stream::kDsmcNoise), c(9, Stream::kDsmcCollisions);
   int same_as_other_stream = 0;
