@@ -208,32 +208,36 @@ void Engine::advance() {
     const auto pass = heating_->kick</*kHalfKick=*/true, kFriction>(p, step_, half);
     heating_work_ += pass.energy_added;
     mean_to_remove_ = pass.mean;
-    if constexpr (kFriction) book_friction_work(pass.extra, pass.mean);
+    if constexpr (kFriction) book_friction_work(pass.extra);
     if (sweeps_steps()) find_speed_bound(pass.mean, step_travel);  // so the next may be swept
   } else if constexpr (kFriction) {
     // The books of both kicks of the present force (book_friction_work): the power at the
     // velocities the second half-kick starts from, then, after it, at those the next one starts
-    // from, and the total friction force.
-    const auto sums = deterministic_range_sum<5>(
-        p.size(), [&](std::size_t begin, std::size_t end, std::array<double, 5>& acc) {
+    // from.
+    const auto sums = deterministic_range_sum<2>(
+        p.size(), [&](std::size_t begin, std::size_t end, std::array<double, 2>& acc) {
           second_half_kick_with_books(p, half, begin, end, acc);
         });
-    book_friction_work(sums, {0.0, 0.0, 0.0});
+    book_friction_work(sums);
     if (sweeps_steps()) find_speed_bound({0.0, 0.0, 0.0}, step_travel);  // so the next may be swept
   } else {  // run_steps gives unheated engines without books to advance_fusing_kicks instead
     second_half_kick(p, half);
   }
 }
 
-// sums: the power before the second half-kick, after it, and the total friction force (above).
-// The next kick starts from the velocities after it less the mean removed, V: its power is
-// sums[1] - V.sum f^f (zero but for rounding, by Newton's third law).
-void Engine::book_friction_work(const std::array<double, 5>& sums,
-                                const std::array<double, 3>& mean_removed) {
+// sums: the power before the second half-kick and after it (above). The next kick starts from
+// the velocities after it less the heating's mean V, so its power is sums[1] - V.sum f^f. The
+// friction parts sum to zero pair by pair (Newton's third law) but for their single-precision
+// rounding, |sum f^f| < 1e-6 sum |f^f| (PairKernel.FrictionObeysNewtonsThirdLaw), and |V| is
+// the mean of N kicks, xi sqrt(dt / N): the term is below 1e-9 of a step's friction work at
+// N = 1000 (xi = 0.25, dt = 0.0005, T = 0.38, |f^f.v| ~ |f^f| sqrt(T)), and less at larger N,
+// where the balance closes to 1e-3 of it (EnergyBalance tests). It is left out: its three sums
+// were a third of the books' cost in the heating's pass (0.57 against 0.35 ns a particle, N =
+// 32000, one thread).
+void Engine::book_friction_work(const std::array<double, 2>& sums) {
   const double h = 0.5 * physics_.dt;
   friction_work_ -= h * sums[0];
-  pending_friction_work_ = -h * (sums[1] - (mean_removed[0] * sums[2] + mean_removed[1] * sums[3] +
-                                            mean_removed[2] * sums[4]));
+  pending_friction_work_ = -h * sums[1];
 }
 
 double Engine::next_kick_friction_work() const {
@@ -241,7 +245,7 @@ double Engine::next_kick_friction_work() const {
   const double h = 0.5 * physics_.dt;
   const auto s = deterministic_range_sum<1>(
       p.size(), [&](std::size_t begin, std::size_t end, std::array<double, 1>& acc) {
-        add_friction_power<false>(p, h, begin, end, acc.data());
+        add_friction_power(p, h, begin, end, acc[0]);
       });
   return -h * s[0];
 }

@@ -199,8 +199,7 @@ class Engine {
   void throw_if_inside_core(const CoreOverlap& overlap) const;
   // A pair's first step met the core: the error, at that step's state (swept_pair.cpp).
   [[noreturn]] void report_first_of_pair_in_core();
-  void book_friction_work(const std::array<double, 5>& sums,
-                          const std::array<double, 3>& mean_removed);
+  void book_friction_work(const std::array<double, 2>& sums);
   double next_kick_friction_work() const;
   // The first half-kick's friction work, booked ahead by the last step (book_friction_work).
   void book_first_kick_friction_work() {

@@ -20,7 +20,7 @@ class WhiteNoiseHeating {
   WhiteNoiseHeating(double xi, double dt, std::uint64_t seed);
 
   // What a pass did: the kinetic energy added (total, not per particle) once the mean velocity
-  // is removed, that mean, and, with the books (kick), the friction's sums.
+  // is removed, that mean, and, with the books (kick), the friction's two power sums.
   template <std::size_t kExtra>
   struct Pass {
     double energy_added = 0.0;
@@ -38,16 +38,16 @@ class WhiteNoiseHeating {
   // half-kick v += h f before the noise (the same operation as a pass of its own, so the same
   // bits); with kBooks as well, the friction's books (Engine::book_friction_work): the power
   // ff.(v + h f/2) of the friction part ff at the velocities before the half-kick and after the
-  // noise, and the total friction force, as Pass::extra = {before, after, sum ffx, ffy, ffz};
-  // then the friction parts are zeroed for the next force call.
+  // noise, as Pass::extra = {before, after} (Engine::book_friction_work: why the mean removed
+  // later needs no sum of its own); then the friction parts are zeroed for the next force call.
   // Separate loops over each 256 particles for those cost 7% of a booked step.
   template <bool kHalfKick, bool kBooks>
-  Pass<kBooks ? 5 : 0> kick(Particles& p, std::int64_t step, double h);
+  Pass<kBooks ? 2 : 0> kick(Particles& p, std::int64_t step, double h);
   // kick() in parts, for a step that runs each block as soon as its forces are complete
   // (Engine's swept step): the sums of block [begin, end), one of deterministic_range_sum's,
   // added into acc, and then the pass from the sums of all blocks in block order.
   template <bool kBooks>
-  static constexpr std::size_t kSums = 5 + (kBooks ? 5 : 0);
+  static constexpr std::size_t kSums = 5 + (kBooks ? 2 : 0);
   template <bool kHalfKick, bool kBooks>
   void kick_block(Particles& p, std::int64_t step, double h, std::size_t begin, std::size_t end,
                   std::array<double, kSums<kBooks>>& acc) const;
@@ -79,14 +79,14 @@ class WhiteNoiseHeating {
 };
 
 template <bool kHalfKick, bool kBooks>
-WhiteNoiseHeating::Pass<kBooks ? 5 : 0> WhiteNoiseHeating::kick(Particles& p, std::int64_t step,
+WhiteNoiseHeating::Pass<kBooks ? 2 : 0> WhiteNoiseHeating::kick(Particles& p, std::int64_t step,
                                                                 double h) {
   static_assert(kHalfKick || !kBooks, "the books are of the half-kick's force");
   const auto sums = deterministic_range_sum<kSums<kBooks>>(
       p.size(), [&](std::size_t begin, std::size_t end, auto& acc) {
         kick_block<kHalfKick, kBooks>(p, step, h, begin, end, acc);
       });
-  return finish_pass < kBooks ? 5 : 0 > (p.size(), sums);
+  return finish_pass < kBooks ? 2 : 0 > (p.size(), sums);
 }
 
 // One pass: kick, and sum v^2 before and v, v^2 after; kinetic energy after removing the mean
@@ -138,7 +138,6 @@ void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, st
       if constexpr (kBooks) {
         partial[6][l] +=
             kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
-        partial[7][l] += ffx[i], partial[8][l] += ffy[i], partial[9][l] += ffz[i];
         ffx[i] = 0.0f, ffy[i] = 0.0f, ffz[i] = 0.0f;  // read for the last time (Particles::ffx)
       }
       vx[i] = ux, vy[i] = uy, vz[i] = uz;

@@ -66,24 +66,20 @@ inline void zero_forces(Particles& p, std::size_t begin, std::size_t end) {
 // E(t) - E(0) = W_heating - W_friction then closes up to the conservative integration error of
 // velocity Verlet alone. Both half-kicks that use one force are booked in the pass of the second
 // (the next step's first kick starts from the velocities that pass leaves, less the mean it
-// removes), so the first kick streams no friction data: sums[0] += sum f^f.(v + h f/2) over
-// [begin, end) at the present velocities, and with kTotals also sums[1..3] += sum f^f.
-template <bool kTotals>
+// removes: Engine::book_friction_work), so the first kick streams no friction data: sum +=
+// sum f^f.(v + h f/2) over [begin, end) at the present velocities.
 inline void add_friction_power(const Particles& p, double h, std::size_t begin, std::size_t end,
-                               double* sums) {
+                               double& sum) {
   const auto [vx, vy, vz, fx, fy, fz] = velocities_and_forces(p);
   const float* __restrict ffx = p.ffx.data();
   const float* __restrict ffy = p.ffy.data();
   const float* __restrict ffz = p.ffz.data();
   const double half_h = 0.5 * h;
-  double power = 0.0, sx = 0.0, sy = 0.0, sz = 0.0;
-#pragma omp simd reduction(+ : power, sx, sy, sz)
-  for (std::size_t i = begin; i < end; ++i) {
+  double power = 0.0;
+#pragma omp simd reduction(+ : power)
+  for (std::size_t i = begin; i < end; ++i)
     power += kick_power(ffx[i], ffy[i], ffz[i], vx[i], vy[i], vz[i], fx[i], fy[i], fz[i], half_h);
-    if constexpr (kTotals) sx += ffx[i], sy += ffy[i], sz += ffz[i];
-  }
-  sums[0] += power;
-  if constexpr (kTotals) sums[1] += sx, sums[2] += sy, sums[3] += sz;
+  sum += power;
 }
 
 // Whether one of particles [begin, end) has moved farther than the list's trigger distance since
@@ -247,16 +243,15 @@ inline double speed_bound(double kicked_v2max, const std::array<double, 3>& mean
 
 // The second half-kick of an unheated step with the friction's books, on [begin, end), chunk by
 // chunk: the power at the velocities it starts from (acc[0]), the kick, then the power at the
-// velocities the next kick starts from and the total friction force (acc[1..4]); the friction
-// parts zeroed as they are read for the last time (Particles::ffx). Engine::book_friction_work
-// takes the sums.
+// velocities the next kick starts from (acc[1]); the friction parts zeroed as they are read for
+// the last time (Particles::ffx). Engine::book_friction_work takes the sums.
 inline void second_half_kick_with_books(Particles& p, double h, std::size_t begin, std::size_t end,
-                                        std::array<double, 5>& acc) {
+                                        std::array<double, 2>& acc) {
   for (std::size_t c = begin; c < end; c += kChunk) {
     const std::size_t c_end = std::min(end, c + kChunk);
-    add_friction_power<false>(p, h, c, c_end, acc.data());
+    add_friction_power(p, h, c, c_end, acc[0]);
     half_kick(p, h, c, c_end);
-    add_friction_power<true>(p, h, c, c_end, acc.data() + 1);
+    add_friction_power(p, h, c, c_end, acc[1]);
     zero_friction_parts(p, c, c_end);
   }
 }

@@ -160,10 +160,10 @@ void Engine::advance_heated_swept() {
   if (found.drift.moved_far)
     throw std::logic_error("a heated swept step's drift took a particle past the list's trigger");
   const auto pass =
-      heating_->finish_pass<(kFriction ? 5 : 0)>(p.size(), sum_in_block_order(partial));
+      heating_->finish_pass<(kFriction ? 2 : 0)>(p.size(), sum_in_block_order(partial));
   heating_work_ += pass.energy_added;
   mean_to_remove_ = pass.mean;
-  if constexpr (kFriction) book_friction_work(pass.extra, pass.mean);
+  if constexpr (kFriction) book_friction_work(pass.extra);
   next_speed_bound_ = speed_bound(found.kicked_v2max, pass.mean);
 }
 
@@ -176,7 +176,7 @@ void Engine::advance_booked_swept() {
   book_first_kick_friction_work();
   ++step_;
   const std::size_t blocks = (p.size() + kReductionBlock - 1) / kReductionBlock;
-  std::vector<std::array<double, 5>> partial(blocks);
+  std::vector<std::array<double, 2>> partial(blocks);
   auto books = [&](SweepFindings& f, std::size_t block, std::size_t begin, std::size_t end) {
     second_half_kick_with_books(p, h, begin, end, partial[block]);
     f.kicked_v2max = std::max(f.kicked_v2max, kicked_speed2(p, h, begin, end));
@@ -184,7 +184,7 @@ void Engine::advance_booked_swept() {
   const SweepFindings found = sweep_step<1>(nullptr, books, /*finishes=*/true);
   if (found.drift.moved_far)
     throw std::logic_error("a booked swept step's drift took a particle past the list's trigger");
-  book_friction_work(sum_in_block_order(partial), {0.0, 0.0, 0.0});
+  book_friction_work(sum_in_block_order(partial));
   next_speed_bound_ = speed_bound(found.kicked_v2max, {0.0, 0.0, 0.0});
 }
 

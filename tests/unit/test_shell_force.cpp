@@ -230,6 +230,11 @@ TEST(PairKernel, AdaptiveListsKeepTheReferenceForces) {
   EXPECT_GE(checks.skins.size(), 4u) << "the skin hardly moved: nothing was tested";
 }
 
+// The forces sum to zero but for double rounding. So do the friction parts kept for the books,
+// in single precision: each particle's is the float sum of its pairs' terms, a few roundings of
+// 2^-24 = 6e-8 of its magnitude, so |sum f^f| stays under 1e-6 sum |f^f| (measured: 3e-10
+// to 1.1e-9); Engine::book_friction_work leaves out the mean velocity's work on that sum on this
+// bound. A pair's term given to one partner only would leave it at the order of sum |f^f| / pairs.
 TEST(PairKernel, FrictionObeysNewtonsThirdLaw) {
   const md::Box box(9.0);
   md::Physics physics;
@@ -242,6 +247,19 @@ TEST(PairKernel, FrictionObeysNewtonsThirdLaw) {
     scale += std::abs(p.fx[i]);
   }
   for (double t : total) EXPECT_NEAR(t, 0.0, 1e-13 * scale);
+
+  md::Particles kept = p;  // the engine zeroes its friction parts once booked: computed anew
+  md::zero_forces(kept, 0, kept.size());
+  md::compute_pair_forces(kept, engine.neighbor_list(), box, physics.shell,
+                          md::SolidFriction{*physics.mu, physics.dt});
+  double friction_total[3] = {0, 0, 0}, friction_scale = 0;
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    friction_total[0] += kept.ffx[i], friction_total[1] += kept.ffy[i];
+    friction_total[2] += kept.ffz[i];
+    friction_scale += std::abs(kept.ffx[i]) + std::abs(kept.ffy[i]) + std::abs(kept.ffz[i]);
+  }
+  ASSERT_GT(friction_scale, 1.0) << "no friction to test";
+  for (double t : friction_total) EXPECT_NEAR(t, 0.0, 1e-6 * friction_scale);
 }
 
 // Each force is summed in an order fixed by the list's slabs, whichever thread runs which slab:
