@@ -9,6 +9,7 @@
 #include <thread>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <toml++/toml.h>
 #include <unistd.h>
 
@@ -126,13 +127,17 @@ Campaign load_campaign(const std::string& path) {
 }
 
 // The thermo rows with t <= until, as text: deterministic for frozen seeds on one build.
+// W_friction only where the scene kept it ([observe] thermo_friction_work).
 std::string golden_rows(const std::string& thermo, double until) {
-  const auto cols = io::read_csv(thermo, {"t"});
-  std::string out = "t,T,E_kin,E_pot,W_friction,W_heating\n";
-  for (std::size_t i = 0; i < cols.at("t").size() && cols.at("t")[i] <= until + 1e-12; ++i)
-    out += fmt::format("{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}\n", cols.at("t")[i],
-                       cols.at("T")[i], cols.at("E_kin")[i], cols.at("E_pot")[i],
-                       cols.at("W_friction")[i], cols.at("W_heating")[i]);
+  const auto cols = io::read_csv(thermo, {"t", "T", "E_kin", "E_pot", "W_heating"});
+  std::vector<std::string> names = {"t", "T", "E_kin", "E_pot", "W_friction", "W_heating"};
+  std::erase_if(names, [&](const std::string& n) { return !cols.contains(n); });
+  std::string out = fmt::format("{}\n", fmt::join(names, ","));
+  for (std::size_t i = 0; i < cols.at("t").size() && cols.at("t")[i] <= until + 1e-12; ++i) {
+    std::vector<std::string> row;
+    for (const std::string& n : names) row.push_back(fmt::format("{:.12g}", cols.at(n)[i]));
+    out += fmt::format("{}\n", fmt::join(row, ","));
+  }
   return out;
 }
 
@@ -157,6 +162,11 @@ int compare_golden(const Campaign& c, const std::string& dir, bool update) {
     const auto now = io::read_csv(tmp), then = io::read_csv(golden);
     double worst = 0;
     for (const auto& [name, values] : then) {
+      if (!now.contains(name)) {  // e.g. W_friction, left out by thermo_friction_work = false
+        fmt::print("golden: {} has no column {} of the golden rows\n", p.name, name);
+        worst = INFINITY;
+        continue;
+      }
       const auto& mine = now.at(name);
       if (mine.size() != values.size()) worst = INFINITY;
       for (std::size_t i = 0; i < std::min(mine.size(), values.size()); ++i)

@@ -61,7 +61,8 @@ void print_summary_table(const md::Simulation& sim, const md::RunOutcome& outcom
   fmt::print("{:<28}{:.4g}\n", "final temperature T", 2 * kin / 3);
   fmt::print("{:<28}{:.4g}\n", "E_kin + E_pot per particle", kin + e.potential_energy());
   if (std::isnan(e.friction_work()))  // booked only for thermo.csv (Physics::book_friction_work)
-    fmt::print("{:<28}{}\n", "W_friction per particle", "not booked (no [observe] thermo_every)");
+    fmt::print("{:<28}{}\n", "W_friction per particle",
+               "not booked (for thermo.csv only: [observe] thermo_every, thermo_friction_work)");
   else
     fmt::print("{:<28}{:.4g}\n", "W_friction per particle", e.friction_work());
   fmt::print("{:<28}{:.4g}\n", "W_heating per particle", e.heating_work());

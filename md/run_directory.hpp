@@ -1,6 +1,7 @@
 // The run directory contract (what the validator and other tools read):
 //   scene.toml     the resolved scene; `granular run scene.toml` reproduces the run
-//   thermo.csv     t,T,E_kin,E_pot,E_total,W_friction,W_heating (per particle; W cumulative)
+//   thermo.csv     t,T,E_kin,E_pot,E_total,W_friction,W_heating (per particle; W cumulative;
+//                  no W_friction where [observe] thermo_friction_work = false)
 //   sonine.csv     t,a2,a3,a4,T          vdf.csv   c,f,f_MB,count
 //   msd.csv        t,msd                 tagged.csv t,tag,x,y,z,vx,vy,vz (unwrapped)
 //   frames/        extended-XYZ frames   checkpoint.bin  the latest checkpoint

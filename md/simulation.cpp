@@ -49,7 +49,7 @@ Physics physics_of(const scene::Scene& s) {
   ph.skin = s.run.skin;
   ph.adaptive_skin = s.run.adaptive_skin;
   ph.seed = s.system.seed;
-  ph.book_friction_work = s.observe.thermo_every.has_value();  // thermo.csv's W_friction
+  ph.book_friction_work = s.observe.thermo_every && s.observe.thermo_friction_work;  // W_friction
   return ph;
 }
 

@@ -21,6 +21,12 @@ constexpr double kBinaryAllowance = 0.05;  // issue target; Enskog chi and sigma
 void add_balance_laws(const std::vector<Ensemble>& ensembles, std::vector<LawResult>& out) {
   for (const Ensemble& e : ensembles)
     for (const RunData* r : e.runs) {
+      if (!r->thermo.contains("W_friction")) {  // [observe] thermo_friction_work = false
+        out.push_back({"energy_balance", r->path, NAN, NAN, NAN, 0.0, 0.0, Verdict::kInfo,
+                       "not judged: thermo.csv has no W_friction (the scene sets [observe] "
+                       "thermo_friction_work = false)"});
+        continue;
+      }
       const auto& E = col(r->thermo, "E_total");
       const double dE = E.back() - E.front();
       const double work = col(r->thermo, "W_heating").back() - col(r->thermo, "W_friction").back();

@@ -47,17 +47,29 @@ class TableObserver : public Observer {
   CsvTable table_;
 };
 
+// W_friction only where the scene keeps it ([observe] thermo_friction_work): without the books
+// there is nothing to write, and a column of NaN would pass for data.
 class ThermoObserver final : public TableObserver {
  public:
-  explicit ThermoObserver(std::int64_t interval)
-      : TableObserver(interval, "thermo.csv",
-                      {"t", "T", "E_kin", "E_pot", "E_total", "W_friction", "W_heating"}) {}
+  ThermoObserver(std::int64_t interval, bool friction_work)
+      : TableObserver(interval, "thermo.csv", columns(friction_work)),
+        friction_work_(friction_work) {}
   const char* name() const override { return "thermo"; }
   void observe(const Engine& e) override {
     const double T = moments(e.particles()).temperature();
     const double kin = e.kinetic_energy(), pot = e.potential_energy();
-    table_.add_row({e.time(), T, kin, pot, kin + pot, e.friction_work(), e.heating_work()});
+    if (friction_work_)
+      table_.add_row({e.time(), T, kin, pot, kin + pot, e.friction_work(), e.heating_work()});
+    else
+      table_.add_row({e.time(), T, kin, pot, kin + pot, e.heating_work()});
   }
+
+ private:
+  static std::vector<std::string> columns(bool friction_work) {
+    if (friction_work) return {"t", "T", "E_kin", "E_pot", "E_total", "W_friction", "W_heating"};
+    return {"t", "T", "E_kin", "E_pot", "E_total", "W_heating"};
+  }
+  bool friction_work_;
 };
 
 class SonineObserver final : public TableObserver {
@@ -213,7 +225,8 @@ std::vector<std::unique_ptr<Observer>> make_observers(const scene::Scene& s, con
   const double dt = s.run.dt;
   std::vector<std::unique_ptr<Observer>> list;
   if (o.thermo_every)
-    list.push_back(std::make_unique<ThermoObserver>(steps_per(*o.thermo_every, dt)));
+    list.push_back(
+        std::make_unique<ThermoObserver>(steps_per(*o.thermo_every, dt), o.thermo_friction_work));
   if (o.sonine_every)
     list.push_back(std::make_unique<SonineObserver>(steps_per(*o.sonine_every, dt)));
   if (o.vdf) list.push_back(std::make_unique<VdfObserver>(steps_per(o.vdf->every, dt), *o.vdf));

@@ -72,6 +72,9 @@ struct TrajectorySpec {
 // Each observable is computed only if named; absent means never computed.
 struct ObserveSpec {
   std::optional<double> thermo_every;
+  // thermo.csv's W_friction column, which only books of the friction's work can give
+  // (Physics::book_friction_work); false leaves it out, and the books' cost with it.
+  bool thermo_friction_work = true;
   std::optional<double> sonine_every;
   std::optional<VdfSpec> vdf;
   std::optional<double> msd_every;

@@ -69,6 +69,11 @@ double read_interval(TableReader& r, const std::string& key, double dt, double f
 void read_observe(TableReader& r, ObserveSpec& o, const Scene& s, const std::string& origin) {
   const double dt = s.run.dt;
   if (r.real("thermo_every", positive())) o.thermo_every = read_interval(r, "thermo_every", dt, 0);
+  if (const auto books = r.boolean("thermo_friction_work")) {
+    if (!o.thermo_every)
+      r.fail("thermo_friction_work", "is a column of thermo.csv: it needs [observe] thermo_every");
+    o.thermo_friction_work = *books;
+  }
   if (r.real("sonine_every", positive())) o.sonine_every = read_interval(r, "sonine_every", dt, 0);
   if (r.real("msd_every", positive())) o.msd_every = read_interval(r, "msd_every", dt, 0);
   if (const toml::table* t = r.table("vdf")) {

@@ -42,6 +42,7 @@ std::string to_toml(const Scene& s) {
   const ObserveSpec& o = s.observe;
   out += "\n[observe]\n";
   if (o.thermo_every) out += fmt::format("thermo_every = {}\n", real(*o.thermo_every));
+  if (o.thermo_every && !o.thermo_friction_work) out += "thermo_friction_work = false\n";
   if (o.sonine_every) out += fmt::format("sonine_every = {}\n", real(*o.sonine_every));
   if (o.msd_every) out += fmt::format("msd_every = {}\n", real(*o.msd_every));
   if (o.vdf)

@@ -136,3 +136,26 @@ TEST(Laws, DiffusionAndTemperatureAreComparedWithTheExactCollisionAtTheMeasuredT
   EXPECT_GT(exponent(false), 4.0 / 3.0);
   EXPECT_GT(predicted, exponent(false) + 0.003);
 }
+
+// The energy balance is judged from thermo.csv's W_friction; a run whose scene left that column
+// out (thermo_friction_work = false) is reported, not judged, and the rest still are. A balance
+// off by 1% (five times the tolerance) fails where the column is there.
+TEST(Laws, EnergyBalanceIsNotJudgedWithoutTheFrictionWork) {
+  auto haff = [](double t) { return std::pow(1 + 0.13 * t, -2.0); };
+  std::vector<RunData> runs{run(1, 0, haff), run(2, 0, haff)};
+  runs[0].thermo.erase("W_friction");
+  runs[1].thermo["E_total"].back() = 1.01;
+  LawOptions options;
+  options.run_dsmc = false;
+  const auto results = check_laws(group_by_scene(runs), options);
+  std::vector<const LawResult*> balances;
+  for (const LawResult& l : results)
+    if (l.law == "energy_balance") balances.push_back(&l);
+  ASSERT_EQ(balances.size(), 2u);
+  EXPECT_EQ(balances[0]->group, runs[0].path);
+  EXPECT_EQ(balances[0]->verdict, Verdict::kInfo);
+  EXPECT_NE(balances[0]->note.find("thermo_friction_work = false"), std::string::npos);
+  EXPECT_EQ(balances[1]->verdict, Verdict::kFail);
+  EXPECT_NEAR(balances[1]->measured, 0.01, 1e-12);
+  EXPECT_NO_THROW(law(results, "haff_cooling_exponent"));  // the cooling laws still ran
+}

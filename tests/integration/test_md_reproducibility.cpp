@@ -6,11 +6,13 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 
 #include <fmt/format.h>
 #include <omp.h>
 
 #include "atomic_file.hpp"
+#include "csv_reader.hpp"
 #include "engine.hpp"
 #include "initial_state.hpp"
 #include "run_directory.hpp"
@@ -252,6 +254,32 @@ TEST(Scenes, WithoutThermoTheFrictionWorkIsNotBooked) {
   EXPECT_TRUE(std::isnan(sim.engine().friction_work()));
   md::write_summary(sim, s, dir, outcome, 1);
   EXPECT_NE(io::read_file(dir + "/summary.json").find("\"W_friction\": null"), std::string::npos);
+}
+
+// thermo_friction_work = false keeps thermo.csv and drops only its W_friction column, and with
+// it the books: no friction parts are kept, and the thermo rows are the booked run's bits but
+// for that column (the books change no force, below). The resolved scene keeps the choice.
+TEST(Scenes, ThermoWithoutFrictionWorkBooksNothing) {
+  const scene::Scene booked = scene::parse_scene(kScene, "test");
+  scene::Scene s = booked;
+  s.observe.thermo_friction_work = false;
+  const scene::Scene resolved = scene::parse_scene(scene::to_toml(s), "resolved");
+  EXPECT_FALSE(resolved.observe.thermo_friction_work);
+  std::map<std::string, io::Columns> thermo;
+  for (const auto& [name, scene] : {std::pair{"books", booked}, std::pair{"no_books", s}}) {
+    const std::string dir = fresh_dir(std::string("thermo_") + name);
+    md::Simulation sim(scene, dir);
+    sim.run(nullptr);
+    sim.write_outputs();
+    EXPECT_EQ(sim.engine().particles().has_friction_forces(), scene.observe.thermo_friction_work);
+    thermo[name] = io::read_csv(dir + "/thermo.csv");
+  }
+  EXPECT_TRUE(thermo["books"].contains("W_friction"));
+  EXPECT_GT(thermo["books"].at("W_friction").back(), 0.0);
+  EXPECT_FALSE(thermo["no_books"].contains("W_friction"));
+  EXPECT_EQ(thermo["no_books"].size() + 1, thermo["books"].size());
+  for (const auto& [column, values] : thermo["no_books"])
+    EXPECT_EQ(values, thermo["books"].at(column)) << column;
 }
 
 // The books change no force: with and without them, heated (the heating pass with and without

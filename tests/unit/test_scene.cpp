@@ -52,6 +52,18 @@ TEST(Scene, AbsentSectionsMeanEffectsOff) {
   EXPECT_NEAR(s.box_length(), std::cbrt(500 * M_PI / 6 / 0.1), 1e-12);
 }
 
+// thermo.csv books the friction's work unless the scene says not to, and the resolved scene
+// says so only then.
+TEST(Scene, ThermoKeepsTheFrictionWorkUnlessTold) {
+  const Scene kept = parse_scene(with("[observe]\nthermo_every = 0.1\n"), "x");
+  EXPECT_TRUE(kept.observe.thermo_friction_work);
+  EXPECT_EQ(to_toml(kept).find("thermo_friction_work"), std::string::npos);
+  const Scene dropped =
+      parse_scene(with("[observe]\nthermo_every = 0.1\nthermo_friction_work = false\n"), "x");
+  EXPECT_FALSE(dropped.observe.thermo_friction_work);
+  EXPECT_FALSE(parse_scene(to_toml(dropped), "resolved").observe.thermo_friction_work);
+}
+
 TEST(Scene, DefaultsAreWrittenIntoTheResolvedScene) {
   const std::string resolved = to_toml(parse_scene(with("[friction]\n"), "x"));
   EXPECT_NE(resolved.find("mu = 0.1"), std::string::npos);
@@ -180,6 +192,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"interval below dt",
                  with("[observe]\nthermo_every = 0.0001\n"),
                  {"thermo_every = 0.0001", ">= [run] dt"}},
+        BadScene{"friction work without thermo",
+                 with("[observe]\nthermo_friction_work = false\n"),
+                 {"[observe] thermo_friction_work", "needs [observe] thermo_every"}},
+        BadScene{"friction work not a boolean",
+                 with("[observe]\nthermo_every = 0.1\nthermo_friction_work = 0\n"),
+                 {"thermo_friction_work", "true or false"}},
         BadScene{"vdf from beyond time",
                  with("[observe]\nvdf = { from = 5.0 }\n"),
                  {"[observe.vdf] from = 5", "< [run] time"}},
