@@ -166,6 +166,26 @@ struct DriftFindings {
   bool moved_far = false;
 };
 
+// The friction parts' lines of particles [begin, end), fetched for writing, where they are kept
+// (for the books). The pair loop adds into them next, from the rows that reach these particles:
+// in a sweep right after this slab's kick and drift, which brings the slab's forces into cache
+// as it zeroes them, while the friction parts were last touched by the heating's pass a sweep
+// earlier, and their loads were the booked scatter's hottest instructions. Three prefetches
+// per 16 particles. The booked step's time over the full model's at N = 350000 (each the median
+// of 9 runs, alternating with the build without): phi 0.40, 1.104 -> 1.065, 1.083 -> 1.060,
+// 1.155 -> 1.078 and 1.090 -> 1.096 on one thread, 1.150 -> 1.112 on two; phi 0.10, 1.191 ->
+// 1.177 and 1.174 -> 1.177 on one thread, 1.160 -> 1.113 on two. At N = 32000 (separate
+// passes): 1.071 -> 1.062.
+inline void prefetch_friction_parts(const Particles& p, std::size_t begin, std::size_t end) {
+  if (!p.has_friction_forces()) return;
+  constexpr std::size_t kFloatsPerLine = 16;
+  for (std::size_t k = begin; k < end; k += kFloatsPerLine) {
+    __builtin_prefetch(p.ffx.data() + k, /*for writing=*/1);
+    __builtin_prefetch(p.ffy.data() + k, 1);
+    __builtin_prefetch(p.ffz.data() + k, 1);
+  }
+}
+
 // kick_and_drift on particles [begin, end), with `travelled` at the step's start.
 template <int kKicks>
 inline void kick_and_drift_range(Particles& p, double h, const NeighborList& list, double dt,
@@ -174,6 +194,7 @@ inline void kick_and_drift_range(Particles& p, double h, const NeighborList& lis
   const double untested = untested_distance(list);
   for (std::size_t c = begin; c < end; c += kChunk) {
     const std::size_t c_end = std::min(end, c + kChunk);
+    prefetch_friction_parts(p, c, c_end);
     const double chunk_v2max = mean ? kick_then_drift<kKicks, true>(p, h, dt, c, c_end, *mean)
                                     : kick_then_drift<kKicks, false>(p, h, dt, c, c_end, {});
     found.v2max = std::max(found.v2max, chunk_v2max);
