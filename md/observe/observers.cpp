@@ -58,16 +58,18 @@ class ThermoObserver final : public TableObserver {
   void observe(const Engine& e) override {
     const double T = moments(e.particles()).temperature();
     const double kin = e.kinetic_energy(), pot = e.potential_energy();
-    if (friction_work_)
-      table_.add_row({e.time(), T, kin, pot, kin + pot, e.friction_work(), e.heating_work()});
-    else
-      table_.add_row({e.time(), T, kin, pot, kin + pot, e.heating_work()});
+    std::vector<double> row{e.time(), T, kin, pot, kin + pot};
+    if (friction_work_) row.push_back(e.friction_work());
+    row.push_back(e.heating_work());
+    table_.add_row(std::move(row));
   }
 
  private:
   static std::vector<std::string> columns(bool friction_work) {
-    if (friction_work) return {"t", "T", "E_kin", "E_pot", "E_total", "W_friction", "W_heating"};
-    return {"t", "T", "E_kin", "E_pot", "E_total", "W_heating"};
+    std::vector<std::string> names{"t", "T", "E_kin", "E_pot", "E_total"};
+    if (friction_work) names.push_back("W_friction");
+    names.push_back("W_heating");
+    return names;
   }
   bool friction_work_;
 };
