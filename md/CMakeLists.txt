@@ -4,6 +4,7 @@ target_link_libraries(granular_scene PUBLIC tomlplusplus::tomlplusplus fmt::fmt)
 
 add_library(granular_md
   engine/particles.cpp engine/neighbor_list.cpp engine/range_scan.cpp engine/pair_rows_avx512.cpp
+  engine/pair_rows_avx2.cpp
   engine/heating.cpp
   engine/engine.cpp engine/swept_step.cpp engine/swept_pair.cpp engine/skin_choice.cpp engine/initial_state.cpp
   io/atomic_file.cpp io/xyz.cpp io/csv_reader.cpp

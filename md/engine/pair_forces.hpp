@@ -14,7 +14,7 @@
 #include "contact_laws.hpp"
 #include "neighbor_list.hpp"
 #include "pair_arrays.hpp"
-#include "pair_rows_avx512.hpp"
+#include "pair_rows_vector.hpp"
 #include "paired_sweep.hpp"
 #include "particles.hpp"
 #include "slab_sweep.hpp"
@@ -132,6 +132,8 @@ bool run_pair_rows(const PairArrays& a, const NeighborList& list, const Box& box
                    std::size_t end) {
 #if GRANULAR_AVX512_PAIRS
   return pair_rows_avx512(a, list, box, shell, law, begin, end);
+#elif GRANULAR_AVX2_PAIRS
+  return pair_rows_avx2(a, list, box, shell, law, begin, end);
 #else
   return pair_rows(a, list, box, shell, law, begin, end);
 #endif

@@ -2,13 +2,14 @@
 
 #include <algorithm>
 
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#include <immintrin.h>
+#include "simd_lanes.hpp"
 
-#include "avx512_lanes.hpp"
-#define GRANULAR_AVX512_SCAN 1
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#define GRANULAR_VECTOR_SCAN 8
+#elif defined(__AVX2__) && defined(__FMA__)
+#define GRANULAR_VECTOR_SCAN 4
 #else
-#define GRANULAR_AVX512_SCAN 0
+#define GRANULAR_VECTOR_SCAN 0
 #endif
 
 namespace granular::md {
@@ -36,7 +37,7 @@ std::uint32_t first_scanned(const RangeScanInputs& in, std::size_t i, std::uint3
   return m;
 }
 
-#if GRANULAR_AVX512_SCAN
+#if GRANULAR_VECTOR_SCAN == 8
 // GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on masked loads and gathers (GCC PR
 // 105593, fixed in GCC 13); the warning is about the header's dummy operands.
 #pragma GCC diagnostic push
@@ -87,12 +88,64 @@ std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, const Candid
 #pragma GCC diagnostic pop
 #endif
 
+#if GRANULAR_VECTOR_SCAN == 4
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// scan_avx512 on four lanes, with the compress from a permutation table (simd_lanes.hpp).
+std::uint32_t scan_avx2(const RangeScanInputs& in, std::size_t i, const CandidateRuns& runs,
+                        std::int32_t* out) {
+  const __m256d L = _mm256_set1_pd(in.box.L), inv_L = _mm256_set1_pd(in.box.inv_L);
+  const __m256d range2 = _mm256_set1_pd(in.range2);
+  const __m256d xi = _mm256_set1_pd(in.x[i]), yi = _mm256_set1_pd(in.y[i]),
+                zi = _mm256_set1_pd(in.z[i]);
+  // Particle indices are below 2^31, so the signed comparison orders them as unsigned.
+  const __m128i self = _mm_set1_epi32(static_cast<std::int32_t>(i));
+  const __m128i lane = _mm_setr_epi32(0, 1, 2, 3);
+  std::uint32_t m = 0;
+  for (int r = 0; r < runs.count; ++r) {
+    const std::uint32_t begin = first_scanned(in, i, runs.begin[r]), end = runs.end[r];
+    for (std::uint32_t k = begin; k < end; k += 4) {
+      const __m128i valid_words = first_lanes_words(end - k);
+      const __m256d valid = first_lanes_doubles(valid_words);
+      __m128i j;
+      __m256d xj, yj, zj;
+      if (in.order_is_identity) {
+        j = _mm_add_epi32(_mm_set1_epi32(static_cast<std::int32_t>(k)), lane);
+        const __m256i valid_mask = _mm256_castpd_si256(valid);
+        xj = _mm256_maskload_pd(in.x + k, valid_mask);
+        yj = _mm256_maskload_pd(in.y + k, valid_mask);
+        zj = _mm256_maskload_pd(in.z + k, valid_mask);
+      } else {
+        j = _mm_maskload_epi32(reinterpret_cast<const int*>(in.order + k), valid_words);
+        xj = _mm256_mask_i32gather_pd(_mm256_setzero_pd(), in.x, j, valid, 8);
+        yj = _mm256_mask_i32gather_pd(_mm256_setzero_pd(), in.y, j, valid, 8);
+        zj = _mm256_mask_i32gather_pd(_mm256_setzero_pd(), in.z, j, valid, 8);
+      }
+      const __m256d dx = minimum_image_lanes(_mm256_sub_pd(xi, xj), L, inv_L);
+      const __m256d dy = minimum_image_lanes(_mm256_sub_pd(yi, yj), L, inv_L);
+      const __m256d dz = minimum_image_lanes(_mm256_sub_pd(zi, zj), L, inv_L);
+      const __m256d r2 = _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dx, dx, _mm256_mul_pd(dy, dy)));
+      // Each pair once, in the row of its lower index.
+      const int near =
+          _mm256_movemask_pd(_mm256_and_pd(valid, _mm256_cmp_pd(r2, range2, _CMP_LT_OQ))) &
+          _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(j, self)));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + m), compress_lanes(near, j));
+      m += static_cast<std::uint32_t>(__builtin_popcount(near));
+    }
+  }
+  return m;
+}
+#pragma GCC diagnostic pop
+#endif
+
 }  // namespace
 
 std::uint32_t scan_runs(const RangeScanInputs& in, std::size_t i, const CandidateRuns& runs,
                         std::int32_t* out) {
-#if GRANULAR_AVX512_SCAN
+#if GRANULAR_VECTOR_SCAN == 8
   return scan_avx512(in, i, runs, out);
+#elif GRANULAR_VECTOR_SCAN == 4
+  return scan_avx2(in, i, runs, out);
 #else
   std::uint32_t m = 0;
   for (int r = 0; r < runs.count; ++r)

@@ -2,7 +2,7 @@
 // order, append the particles j > i within `range` of particle i, in order (a half list: each
 // pair once, in the row of its lower index).
 // After a rebuild the particles are stored in cell order, so the candidates are consecutive
-// particles and AVX-512 tests eight at a time with plain loads and one compress; the
+// particles and AVX-512 tests eight at a time (AVX2 four) with plain loads and one compress; the
 // portable loop gives the same list but for pairs within rounding of r = R2 + skin, where the
 // compiler's choice of fused operations may differ; such a pair is far outside the force's
 // range R2, so the forces are the same either way.

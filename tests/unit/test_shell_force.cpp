@@ -289,7 +289,7 @@ TEST(PairKernel, ForcesAreBitwiseTheSameOnOneTwoAndThreeThreads) {
             300);
 }
 
-#if GRANULAR_AVX512_PAIRS
+#if GRANULAR_AVX2_PAIRS
 namespace {
 
 // Forces of every row by one form of the rows, in three row ranges in turn (as slabs
@@ -314,8 +314,9 @@ std::vector<double> forces_by(md::Particles p, bool& core, Rows&& rows) {
   return f;
 }
 
-// The AVX-512 rows against the scalar rows, bit for bit, for both laws; returns the number of
-// nonzero force components, so that a caller can check that there was something to compare.
+// Each vector form of the rows built (AVX-512, AVX2) against the scalar rows, bit for bit, for
+// both laws; returns the number of nonzero force components, so that a caller can check that
+// there was something to compare.
 long expect_vector_rows_give_the_scalar_bits(md::Particles p, const md::Box& box,
                                              bool expect_core) {
   const md::Physics physics;
@@ -330,16 +331,26 @@ long expect_vector_rows_give_the_scalar_bits(md::Particles p, const md::Box& box
   long nonzero = 0;
   auto compare = [&](const auto& law) {
     using Law = std::decay_t<decltype(law)>;
-    bool core_scalar = false, core_vector = false;
+    bool core_scalar = false;
     const auto scalar = forces_by<Law>(p, core_scalar, [&](auto& a, auto begin, auto end) {
       return md::pair_rows(a, list, box, physics.shell, law, begin, end);
     });
-    const auto vector = forces_by<Law>(p, core_vector, [&](auto& a, auto begin, auto end) {
+    EXPECT_EQ(core_scalar, expect_core);
+    auto expect_scalar_bits = [&](const char* form, auto&& rows) {
+      bool core_vector = false;
+      const auto vector = forces_by<Law>(p, core_vector, rows);
+      EXPECT_EQ(scalar, vector) << form << ", " << Law::kName << " keeps friction part "
+                                << Law::kKeepsFrictionPart;
+      EXPECT_EQ(core_vector, expect_core) << form;
+    };
+#if GRANULAR_AVX512_PAIRS
+    expect_scalar_bits("AVX-512", [&](auto& a, auto begin, auto end) {
       return md::pair_rows_avx512(a, list, box, physics.shell, law, begin, end);
     });
-    EXPECT_EQ(scalar, vector) << Law::kName << " keeps friction part " << Law::kKeepsFrictionPart;
-    EXPECT_EQ(core_scalar, expect_core);
-    EXPECT_EQ(core_vector, expect_core);
+#endif
+    expect_scalar_bits("AVX2", [&](auto& a, auto begin, auto end) {
+      return md::pair_rows_avx2(a, list, box, physics.shell, law, begin, end);
+    });
     nonzero += std::count_if(scalar.begin(), scalar.end(), [](double f) { return f != 0; });
   };
   compare(md::Frictionless{});
@@ -351,14 +362,14 @@ long expect_vector_rows_give_the_scalar_bits(md::Particles p, const md::Box& box
 }  // namespace
 #endif
 
-// The AVX-512 rows (pair_rows_avx512.hpp) must give the scalar rows' bits: both the golden
-// trajectories and builds without AVX-512 rest on it. A dense fluid (rows longer than a vector,
-// chunks of 128 entries split across rows), a dilute gas (eight entries spanning more than 16
-// rows, where the rows' coordinates are gathered), and a pair inside the core, which both must
-// report.
+// The vector rows (pair_rows_vector.hpp: AVX-512, AVX2) must give the scalar rows' bits: the
+// golden trajectories, and builds on CPUs of either width or neither, rest on it. A dense fluid
+// (rows longer than a vector, chunks of 128 entries split across rows), a dilute gas (a vector's
+// entries spanning more rows than its window of row coordinates, which are then gathered), and a
+// pair inside the core, which all must report.
 TEST(PairKernel, VectorRowsGiveTheScalarRowsBits) {
-#if !GRANULAR_AVX512_PAIRS
-  GTEST_SKIP() << "built without AVX-512";
+#if !GRANULAR_AVX2_PAIRS
+  GTEST_SKIP() << "built without AVX2";
 #else
   md::Box dense_box;
   const md::Particles dense = fixtures::relaxed_fluid(2000, 0.40, 1.0, 0.5, 3, dense_box);

@@ -1,0 +1,169 @@
+// The vector pair rows on four lanes (AVX2 with FMA): the AVX-512 form's stages
+// (pair_rows_avx512.cpp) with a permutation table for its compress and mask registers held as
+// 4-bit integers. Same operations in the same order as pair_rows, hence the same bits.
+#include "pair_rows_vector.hpp"
+
+#if GRANULAR_AVX2_PAIRS
+
+#include <immintrin.h>
+
+#include "pair_row_stages.hpp"
+#include "simd_lanes.hpp"
+
+namespace granular::md {
+namespace {
+
+using row_stages::ShellPairs;
+
+// GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on masked gathers (GCC PR 105593,
+// fixed in GCC 13); the warning is about the header's dummy operands.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+inline __m256d gather_lanes(const double* base, __m128i index, __m256d valid) {
+  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, valid, 8);
+}
+
+// The row particles' coordinates for four entries whose rows span fewer than 8: two plain loads
+// and a permute of each (`pick` the pairs of words of each lane's row within the window, `upper`
+// the lanes whose row lies in the window's second half), cheaper than a gather.
+struct RowWindow {
+  __m256i pick;
+  __m256d upper;
+
+  explicit RowWindow(__m128i offset) {
+    const __m256i lane = _mm256_cvtepi32_epi64(offset);  // 0 to 7, one per 64-bit lane
+    const __m256i low_word = _mm256_slli_epi64(_mm256_and_si256(lane, _mm256_set1_epi64x(3)), 1);
+    pick = _mm256_or_si256(
+        low_word, _mm256_slli_epi64(_mm256_add_epi64(low_word, _mm256_set1_epi64x(1)), 32));
+    upper = _mm256_castsi256_pd(_mm256_slli_epi64(lane, 61));  // bit 2 to the sign bit
+  }
+  __m256d of(const double* base) const {
+    const __m256 low = _mm256_castpd_ps(_mm256_loadu_pd(base));
+    const __m256 high = _mm256_castpd_ps(_mm256_loadu_pd(base + 4));
+    return _mm256_blendv_pd(_mm256_castps_pd(_mm256_permutevar8x32_ps(low, pick)),
+                            _mm256_castps_pd(_mm256_permutevar8x32_ps(high, pick)), upper);
+  }
+};
+
+// The first vector stage: entries [k0, k1) four at a time; the pairs inside the shell are
+// compressed into `out` with their separations. Returns whether a pair was inside the core.
+inline bool select_shell_pairs(const PairArrays& a, std::size_t n, const std::int32_t* entries,
+                               const std::int32_t* rows, std::uint32_t k0, std::uint32_t k1,
+                               const Box& box, const ShellPotential& shell, ShellPairs& out) {
+  const __m256d L = _mm256_set1_pd(box.L), inv_L = _mm256_set1_pd(box.inv_L);
+  const __m256d R1sq = _mm256_set1_pd(shell.R1 * shell.R1);
+  const __m256d R2sq = _mm256_set1_pd(shell.R2 * shell.R2);
+  int core = 0;
+  std::uint32_t m = 0;
+  for (std::uint32_t k = k0; k < k1; k += 4) {
+    const std::uint32_t left = k1 - k;
+    const __m128i valid_words = first_lanes_words(left);
+    const __m256d valid = first_lanes_doubles(valid_words);
+    const __m128i j = _mm_maskload_epi32(entries + k, valid_words);
+    // Lanes past `left` hold other rows' labels or stale ones: masked off below.
+    const __m128i i = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows + (k - k0)));
+    __m256d xi, yi, zi;
+    const std::int32_t low = rows[k - k0], high = rows[k - k0 + (left >= 4 ? 3 : left - 1)];
+    if (high - low < 8 && static_cast<std::size_t>(low) + 8 <= n) {
+      const RowWindow window(_mm_sub_epi32(i, _mm_set1_epi32(low)));
+      xi = window.of(a.x + low), yi = window.of(a.y + low), zi = window.of(a.z + low);
+    } else {
+      xi = gather_lanes(a.x, i, valid), yi = gather_lanes(a.y, i, valid);
+      zi = gather_lanes(a.z, i, valid);
+    }
+    const __m256d dx =
+        minimum_image_lanes(_mm256_sub_pd(xi, gather_lanes(a.x, j, valid)), L, inv_L);
+    const __m256d dy =
+        minimum_image_lanes(_mm256_sub_pd(yi, gather_lanes(a.y, j, valid)), L, inv_L);
+    const __m256d dz =
+        minimum_image_lanes(_mm256_sub_pd(zi, gather_lanes(a.z, j, valid)), L, inv_L);
+    // The scalar loop's order of operations, as in the AVX-512 form.
+    const __m256d r2 = _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dx, dx, _mm256_mul_pd(dy, dy)));
+    const int inside =
+        _mm256_movemask_pd(_mm256_and_pd(valid, _mm256_cmp_pd(r2, R2sq, _CMP_LT_OQ)));
+    const int hit_core = inside & _mm256_movemask_pd(_mm256_cmp_pd(r2, R1sq, _CMP_LE_OQ));
+    core |= hit_core;
+    const int shell_lanes = inside & ~hit_core;
+    // Whole vectors stored at m (the buffers have room past kChunk); the next store, or the
+    // count, covers the lanes past the kept ones.
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out.i + m), compress_lanes(shell_lanes, i));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out.j + m), compress_lanes(shell_lanes, j));
+    _mm256_storeu_pd(out.dx + m, compress_lanes(shell_lanes, dx));
+    _mm256_storeu_pd(out.dy + m, compress_lanes(shell_lanes, dy));
+    _mm256_storeu_pd(out.dz + m, compress_lanes(shell_lanes, dz));
+    _mm256_storeu_pd(out.r2 + m, compress_lanes(shell_lanes, r2));
+    m += static_cast<std::uint32_t>(__builtin_popcount(shell_lanes));
+  }
+  out.count = m;
+  return core != 0;
+}
+
+// The second vector stage, on the shell pairs only: the shell force, and with friction
+// SolidFriction::coefficient, with the scalar loop's operations lane-wise.
+template <class Law>
+void evaluate_shell_pairs(const PairArrays& a, const ShellPotential& shell, const Law& law,
+                          ShellPairs& pairs) {
+  const __m256d R1 = _mm256_set1_pd(shell.R1), R2 = _mm256_set1_pd(shell.R2);
+  const __m256d amplitude = _mm256_set1_pd(2.0 * shell.V0 * (shell.R2 - shell.R1));
+  for (std::uint32_t q = 0; q < pairs.count; q += 4) {
+    const __m128i valid_words = first_lanes_words(pairs.count - q);
+    const __m256d valid = first_lanes_doubles(valid_words);
+    // Padding lanes hold r2 = 0: their results are never read.
+    const __m256d r = _mm256_sqrt_pd(_mm256_maskload_pd(pairs.r2 + q, _mm256_castpd_si256(valid)));
+    const __m256d s = _mm256_sub_pd(r, R1);
+    const __m256d normal = _mm256_div_pd(_mm256_mul_pd(_mm256_sub_pd(R2, r), amplitude),
+                                         _mm256_mul_pd(_mm256_mul_pd(s, s), s));
+    const __m256d radial = _mm256_div_pd(normal, r);
+    if constexpr (Law::kUsesVelocity) {
+      const __m128i i = _mm_maskload_epi32(pairs.i + q, valid_words);
+      const __m128i j = _mm_maskload_epi32(pairs.j + q, valid_words);
+      const __m256d gx = _mm256_sub_pd(gather_lanes(a.vx, i, valid), gather_lanes(a.vx, j, valid));
+      const __m256d gy = _mm256_sub_pd(gather_lanes(a.vy, i, valid), gather_lanes(a.vy, j, valid));
+      const __m256d gz = _mm256_sub_pd(gather_lanes(a.vz, i, valid), gather_lanes(a.vz, j, valid));
+      const __m256d g =
+          _mm256_sqrt_pd(_mm256_fmadd_pd(gz, gz, _mm256_fmadd_pd(gx, gx, _mm256_mul_pd(gy, gy))));
+      const __m256d stick = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(2.0 * law.mu), normal),
+                                          _mm256_set1_pd(law.dt));
+      // (-mu |F^n|) / max(...) is exactly -c of the scalar form (rounding is odd-symmetric).
+      const __m256d minus_c =
+          _mm256_div_pd(_mm256_mul_pd(normal, _mm256_set1_pd(-law.mu)),
+                        _mm256_max_pd(_mm256_max_pd(stick, g), _mm256_set1_pd(1e-300)));
+      const __m256d dx = _mm256_loadu_pd(pairs.dx + q), dy = _mm256_loadu_pd(pairs.dy + q),
+                    dz = _mm256_loadu_pd(pairs.dz + q);
+      _mm256_storeu_pd(pairs.px + q, _mm256_mul_pd(radial, dx));
+      _mm256_storeu_pd(pairs.py + q, _mm256_mul_pd(radial, dy));
+      _mm256_storeu_pd(pairs.pz + q, _mm256_mul_pd(radial, dz));
+      _mm256_storeu_pd(pairs.qx + q, _mm256_mul_pd(minus_c, gx));
+      _mm256_storeu_pd(pairs.qy + q, _mm256_mul_pd(minus_c, gy));
+      _mm256_storeu_pd(pairs.qz + q, _mm256_mul_pd(minus_c, gz));
+    } else {
+      (void)a, (void)law;
+      _mm256_storeu_pd(pairs.radial + q, radial);
+    }
+  }
+}
+
+#pragma GCC diagnostic pop
+
+}  // namespace
+
+template <class Law>
+bool pair_rows_avx2(const PairArrays& a, const NeighborList& list, const Box& box,
+                    const ShellPotential& shell, const Law& law, std::size_t begin,
+                    std::size_t end) {
+  return row_stages::run_in_stages<Law, select_shell_pairs, evaluate_shell_pairs<Law>>(
+      a, list, box, shell, law, begin, end);
+}
+
+template bool pair_rows_avx2(const PairArrays&, const NeighborList&, const Box&,
+                             const ShellPotential&, const Frictionless&, std::size_t, std::size_t);
+template bool pair_rows_avx2(const PairArrays&, const NeighborList&, const Box&,
+                             const ShellPotential&, const SolidFriction&, std::size_t, std::size_t);
+template bool pair_rows_avx2(const PairArrays&, const NeighborList&, const Box&,
+                             const ShellPotential&, const UnbookedSolidFriction&, std::size_t,
+                             std::size_t);
+
+}  // namespace granular::md
+
+#endif
