@@ -3,8 +3,8 @@
 #if defined(__AES__)
 #include <Random123/ars.h>
 #endif
-#if defined(__VAES__) && defined(__AVX512F__)
-#include "ars_vaes.hpp"
+#if defined(__AES__)
+#include "ars_lanes.hpp"
 #endif
 
 namespace granular {
@@ -35,6 +35,22 @@ void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t fir
 const char* random_blocks_engine() {
   return "ARS-4x32-7, VAES";
 }
+#elif defined(__AES__)
+void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t first,
+                   std::uint32_t* out) {
+  constexpr std::size_t kInFlight = 8;  // independent blocks per call of the rounds
+  for (std::size_t b0 = 0; b0 < kBlocksPerCall; b0 += kInFlight) {
+    __m128i v[kInFlight];
+    for (std::size_t b = 0; b < kInFlight; ++b)
+      v[b] = _mm_set_epi64x(static_cast<long long>(kind), static_cast<long long>(first + b0 + b));
+    ars4x32_7_aesni(v, key.key());
+    for (std::size_t b = 0; b < kInFlight; ++b)
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 4 * (b0 + b)), v[b]);
+  }
+}
+const char* random_blocks_engine() {
+  return "ARS-4x32-7, AES-NI";
+}
 #else
 void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t first,
                    std::uint32_t* out) {
@@ -47,11 +63,7 @@ void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t fir
   }
 }
 const char* random_blocks_engine() {
-#if defined(__AES__)
-  return "ARS-4x32-7, AES-NI";
-#else
   return "ARS-4x32-7, software AES";
-#endif
 }
 #endif
 

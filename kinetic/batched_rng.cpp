@@ -10,9 +10,11 @@
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #define GRANULAR_AVX512_RNG 1
-#if defined(__VAES__)
-#include "ars_vaes.hpp"
 #endif
+#if defined(__AES__)
+#include "ars_lanes.hpp"
+#endif
+#if defined(GRANULAR_AVX512_RNG)
 // glibc's libmvec (part of libc6; libm.so pulls it in as needed): the 16-lane logf gcc calls
 // under -ffast-math, called directly so that the rest of this file keeps IEEE semantics. Its
 // error is within 4 ulp.
@@ -59,6 +61,31 @@ void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags
     _mm256_store_si256(reinterpret_cast<__m256i*>(&out.word[1][8 * g]),
                        _mm512_extracti64x4_epi64(w01, 1));
     _mm256_store_si256(reinterpret_cast<__m256i*>(&out.word[2][8 * g]), _mm512_castsi512_si256(w2));
+  }
+}
+#elif defined(__AES__)
+void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags, KickLanes& out) {
+  // Eight blocks in flight, one per register; a 4x4 transpose of each four blocks then puts
+  // their first three words in particle order.
+  constexpr std::size_t kInFlight = 8;
+  static_assert(kKickLanes % kInFlight == 0);
+  const Block128 key = kick_key(seed);
+  for (std::size_t g = 0; g < kKickLanes; g += kInFlight) {
+    __m128i v[kInFlight];
+    for (std::size_t b = 0; b < kInFlight; ++b) {
+      const Block128 c = kick_counter(step, static_cast<std::uint64_t>(tags[g + b]));
+      v[b] = _mm_set_epi32(static_cast<int>(c[3]), static_cast<int>(c[2]), static_cast<int>(c[1]),
+                           static_cast<int>(c[0]));
+    }
+    ars4x32_7_aesni(v, key);
+    for (std::size_t q = 0; q < kInFlight; q += 4) {
+      __m128 w0 = _mm_castsi128_ps(v[q]), w1 = _mm_castsi128_ps(v[q + 1]);
+      __m128 w2 = _mm_castsi128_ps(v[q + 2]), w3 = _mm_castsi128_ps(v[q + 3]);
+      _MM_TRANSPOSE4_PS(w0, w1, w2, w3);  // w_k: word k of the four blocks
+      _mm_store_ps(reinterpret_cast<float*>(&out.word[0][g + q]), w0);
+      _mm_store_ps(reinterpret_cast<float*>(&out.word[1][g + q]), w1);
+      _mm_store_ps(reinterpret_cast<float*>(&out.word[2][g + q]), w2);
+    }
   }
 }
 #else
