@@ -20,35 +20,9 @@ using row_stages::ShellPairs;
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
-inline __m256d gather_lanes(const double* base, __m128i index, __m256d valid) {
-  return _mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, index, valid, 8);
-}
-
-// The row particles' coordinates for four entries whose rows span fewer than 8: two plain loads
-// and a permute of each (`pick` the pairs of words of each lane's row within the window, `upper`
-// the lanes whose row lies in the window's second half), cheaper than a gather.
-struct RowWindow {
-  __m256i pick;
-  __m256d upper;
-
-  explicit RowWindow(__m128i offset) {
-    const __m256i lane = _mm256_cvtepi32_epi64(offset);  // 0 to 7, one per 64-bit lane
-    const __m256i low_word = _mm256_slli_epi64(_mm256_and_si256(lane, _mm256_set1_epi64x(3)), 1);
-    pick = _mm256_or_si256(
-        low_word, _mm256_slli_epi64(_mm256_add_epi64(low_word, _mm256_set1_epi64x(1)), 32));
-    upper = _mm256_castsi256_pd(_mm256_slli_epi64(lane, 61));  // bit 2 to the sign bit
-  }
-  __m256d of(const double* base) const {
-    const __m256 low = _mm256_castpd_ps(_mm256_loadu_pd(base));
-    const __m256 high = _mm256_castpd_ps(_mm256_loadu_pd(base + 4));
-    return _mm256_blendv_pd(_mm256_castps_pd(_mm256_permutevar8x32_ps(low, pick)),
-                            _mm256_castps_pd(_mm256_permutevar8x32_ps(high, pick)), upper);
-  }
-};
-
 // The first vector stage: entries [k0, k1) four at a time; the pairs inside the shell are
 // compressed into `out` with their separations. Returns whether a pair was inside the core.
-inline bool select_shell_pairs(const PairArrays& a, std::size_t n, const std::int32_t* entries,
+inline bool select_shell_pairs(const PairArrays& a, std::size_t, const std::int32_t* entries,
                                const std::int32_t* rows, std::uint32_t k0, std::uint32_t k1,
                                const Box& box, const ShellPotential& shell, ShellPairs& out) {
   const __m256d L = _mm256_set1_pd(box.L), inv_L = _mm256_set1_pd(box.inv_L);
@@ -61,23 +35,25 @@ inline bool select_shell_pairs(const PairArrays& a, std::size_t n, const std::in
     const __m128i valid_words = first_lanes_words(left);
     const __m256d valid = first_lanes_doubles(valid_words);
     const __m128i j = _mm_maskload_epi32(entries + k, valid_words);
-    // Lanes past `left` hold other rows' labels or stale ones: masked off below.
-    const __m128i i = _mm_loadu_si128(reinterpret_cast<const __m128i*>(rows + (k - k0)));
-    __m256d xi, yi, zi;
-    const std::int32_t low = rows[k - k0], high = rows[k - k0 + (left >= 4 ? 3 : left - 1)];
-    if (high - low < 8 && static_cast<std::size_t>(low) + 8 <= n) {
-      const RowWindow window(_mm_sub_epi32(i, _mm_set1_epi32(low)));
-      xi = window.of(a.x + low), yi = window.of(a.y + low), zi = window.of(a.z + low);
-    } else {
-      xi = gather_lanes(a.x, i, valid), yi = gather_lanes(a.y, i, valid);
-      zi = gather_lanes(a.z, i, valid);
-    }
-    const __m256d dx =
-        minimum_image_lanes(_mm256_sub_pd(xi, gather_lanes(a.x, j, valid)), L, inv_L);
-    const __m256d dy =
-        minimum_image_lanes(_mm256_sub_pd(yi, gather_lanes(a.y, j, valid)), L, inv_L);
-    const __m256d dz =
-        minimum_image_lanes(_mm256_sub_pd(zi, gather_lanes(a.z, j, valid)), L, inv_L);
+    const std::int32_t* row = rows + (k - k0);
+    const __m128i i = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row));
+    // Both particles' coordinates by scalar loads, which on AMD's Zen 3 cost less than its
+    // gathers (the rows 1.25x faster at phi = 0.40, N = 32000). Lanes past `left` repeat the
+    // first entry (the labels there may be stale), and are masked off below.
+    const std::uint32_t l1 = left > 1 ? 1 : 0, l2 = left > 2 ? 2 : 0, l3 = left > 3 ? 3 : 0;
+    const std::int32_t j0 = entries[k], j1 = entries[k + l1], j2 = entries[k + l2],
+                       j3 = entries[k + l3];
+    const std::int32_t i0 = row[0], i1 = row[l1], i2 = row[l2], i3 = row[l3];
+    auto partners = [&](const double* base) {
+      return _mm256_setr_pd(base[j0], base[j1], base[j2], base[j3]);
+    };
+    auto own = [&](const double* base) {
+      return _mm256_setr_pd(base[i0], base[i1], base[i2], base[i3]);
+    };
+    const __m256d xi = own(a.x), yi = own(a.y), zi = own(a.z);
+    const __m256d dx = minimum_image_lanes(_mm256_sub_pd(xi, partners(a.x)), L, inv_L);
+    const __m256d dy = minimum_image_lanes(_mm256_sub_pd(yi, partners(a.y)), L, inv_L);
+    const __m256d dz = minimum_image_lanes(_mm256_sub_pd(zi, partners(a.z)), L, inv_L);
     // The scalar loop's order of operations, as in the AVX-512 form.
     const __m256d r2 = _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dx, dx, _mm256_mul_pd(dy, dy)));
     const int inside =
@@ -116,11 +92,16 @@ void evaluate_shell_pairs(const PairArrays& a, const ShellPotential& shell, cons
                                          _mm256_mul_pd(_mm256_mul_pd(s, s), s));
     const __m256d radial = _mm256_div_pd(normal, r);
     if constexpr (Law::kUsesVelocity) {
-      const __m128i i = _mm_maskload_epi32(pairs.i + q, valid_words);
-      const __m128i j = _mm_maskload_epi32(pairs.j + q, valid_words);
-      const __m256d gx = _mm256_sub_pd(gather_lanes(a.vx, i, valid), gather_lanes(a.vx, j, valid));
-      const __m256d gy = _mm256_sub_pd(gather_lanes(a.vy, i, valid), gather_lanes(a.vy, j, valid));
-      const __m256d gz = _mm256_sub_pd(gather_lanes(a.vz, i, valid), gather_lanes(a.vz, j, valid));
+      // Scalar loads, as in the first stage; lanes past the count repeat the first pair.
+      const std::uint32_t left = pairs.count - q;
+      const std::uint32_t l1 = left > 1 ? 1 : 0, l2 = left > 2 ? 2 : 0, l3 = left > 3 ? 3 : 0;
+      const std::int32_t* i = pairs.i + q;
+      const std::int32_t* j = pairs.j + q;
+      auto relative = [&](const double* v) {
+        return _mm256_sub_pd(_mm256_setr_pd(v[i[0]], v[i[l1]], v[i[l2]], v[i[l3]]),
+                             _mm256_setr_pd(v[j[0]], v[j[l1]], v[j[l2]], v[j[l3]]));
+      };
+      const __m256d gx = relative(a.vx), gy = relative(a.vy), gz = relative(a.vz);
       const __m256d g =
           _mm256_sqrt_pd(_mm256_fmadd_pd(gz, gz, _mm256_fmadd_pd(gx, gx, _mm256_mul_pd(gy, gy))));
       const __m256d stick = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(2.0 * law.mu), normal),
