@@ -35,6 +35,25 @@ void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t fir
 const char* random_blocks_engine() {
   return "ARS-4x32-7, VAES";
 }
+#elif defined(__VAES__) && defined(__AVX2__)
+void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t first,
+                   std::uint32_t* out) {
+  constexpr std::size_t kRegisters = 8;  // two counters per register, sixteen blocks a call
+  const auto k = static_cast<long long>(kind);
+  for (std::size_t b0 = 0; b0 < kBlocksPerCall; b0 += 2 * kRegisters) {
+    __m256i v[kRegisters];
+    for (std::size_t r = 0; r < kRegisters; ++r) {
+      const auto b = static_cast<long long>(first + b0 + 2 * r);
+      v[r] = _mm256_set_epi64x(k, b + 1, k, b);
+    }
+    ars4x32_7_vaes256(v, key.key());
+    for (std::size_t r = 0; r < kRegisters; ++r)
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + 4 * (b0 + 2 * r)), v[r]);
+  }
+}
+const char* random_blocks_engine() {
+  return "ARS-4x32-7, VAES (256-bit)";
+}
 #elif defined(__AES__)
 void random_blocks(const BlockStream& key, std::uint32_t kind, std::uint64_t first,
                    std::uint32_t* out) {

@@ -1,7 +1,7 @@
 // ARS-4x32-7's rounds on many blocks at once, the vector forms of ars4x32_7_software
 // (ars_software.hpp) shared by the DSMC's random_blocks and the MD's kick_lanes: on VAES, four
-// 128-bit blocks per AVX-512 register; on AES-NI, one block per register, the registers'
-// rounds interleaved. Include only where the target has AES-NI.
+// 128-bit blocks per AVX-512 register or two per AVX2 register; on AES-NI, one block per
+// register, the registers' rounds interleaved. Include only where the target has AES-NI.
 #pragma once
 
 #include <immintrin.h>
@@ -33,6 +33,27 @@ inline void ars4x32_7_vaes(__m512i (&v)[kRegisters], const Block128& key) {
   }
   round_key = _mm512_add_epi64(round_key, weyl);
   for (auto& r : v) r = _mm512_aesenclast_epi128(r, round_key);
+}
+#endif
+
+#if defined(__VAES__) && defined(__AVX2__)
+// The same rounds on 256-bit VAES (CPUs with VAES but not AVX-512, such as AMD's Zen 3), two
+// blocks per register.
+template <std::size_t kRegisters>
+inline void ars4x32_7_vaes256(__m256i (&v)[kRegisters], const Block128& key) {
+  const auto key_low = static_cast<long long>(static_cast<std::uint64_t>(key[1]) << 32 | key[0]);
+  const auto key_high = static_cast<long long>(static_cast<std::uint64_t>(key[3]) << 32 | key[2]);
+  const __m256i weyl =
+      _mm256_set_epi64x(static_cast<long long>(kArsWeylHigh), static_cast<long long>(kArsWeylLow),
+                        static_cast<long long>(kArsWeylHigh), static_cast<long long>(kArsWeylLow));
+  __m256i round_key = _mm256_set_epi64x(key_high, key_low, key_high, key_low);
+  for (auto& r : v) r = _mm256_xor_si256(r, round_key);
+  for (int round = 1; round < 7; ++round) {
+    round_key = _mm256_add_epi64(round_key, weyl);
+    for (auto& r : v) r = _mm256_aesenc_epi128(r, round_key);
+  }
+  round_key = _mm256_add_epi64(round_key, weyl);
+  for (auto& r : v) r = _mm256_aesenclast_epi128(r, round_key);
 }
 #endif
 

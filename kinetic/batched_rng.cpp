@@ -63,6 +63,38 @@ void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags
     _mm256_store_si256(reinterpret_cast<__m256i*>(&out.word[2][8 * g]), _mm512_castsi512_si256(w2));
   }
 }
+#elif defined(__VAES__) && defined(__AVX2__)
+void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags, KickLanes& out) {
+  // Four particles per pair of registers: particles 0 and 2 in one (an in-lane unpack of the
+  // step against the tags), 1 and 3 in the other; two unpacks and two permutes after the rounds
+  // put the words in particle order. Sixteen blocks in flight.
+  constexpr std::size_t kGroups = 4;
+  const __m256i steps = _mm256_set1_epi64x(static_cast<long long>(step));
+  const Block128 key = kick_key(seed);
+  for (std::size_t first = 0; first < kKickLanes; first += 4 * kGroups) {
+    __m256i v[2 * kGroups];
+    for (std::size_t g = 0; g < kGroups; ++g) {
+      // kick_counter's tag words: the tag widened as static_cast<std::uint64_t> widens an int32.
+      const __m256i wide_tags = _mm256_cvtepi32_epi64(
+          _mm_loadu_si128(reinterpret_cast<const __m128i*>(tags + first + 4 * g)));
+      v[2 * g] = _mm256_unpacklo_epi64(steps, wide_tags);
+      v[2 * g + 1] = _mm256_unpackhi_epi64(steps, wide_tags);
+    }
+    ars4x32_7_vaes256(v, key);
+    for (std::size_t g = 0; g < kGroups; ++g) {
+      // Per 128-bit lane: words 0 and 1 (low), 2 and 3 (high) of particles 0, 1 | 2, 3.
+      const __m256i low = _mm256_unpacklo_epi32(v[2 * g], v[2 * g + 1]);
+      const __m256i high = _mm256_unpackhi_epi32(v[2 * g], v[2 * g + 1]);
+      const __m256i w01 = _mm256_permute4x64_epi64(low, 0xd8);  // word 0 of the four | word 1
+      const __m256i w23 = _mm256_permute4x64_epi64(high, 0xd8);
+      const std::size_t l = first + 4 * g;
+      _mm_store_si128(reinterpret_cast<__m128i*>(&out.word[0][l]), _mm256_castsi256_si128(w01));
+      _mm_store_si128(reinterpret_cast<__m128i*>(&out.word[1][l]),
+                      _mm256_extracti128_si256(w01, 1));
+      _mm_store_si128(reinterpret_cast<__m128i*>(&out.word[2][l]), _mm256_castsi256_si128(w23));
+    }
+  }
+}
 #elif defined(__AES__)
 void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags, KickLanes& out) {
   // Eight blocks in flight, one per register; a 4x4 transpose of each four blocks then puts
