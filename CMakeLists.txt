@@ -19,6 +19,12 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   # Without -march=native (the sanitizer build) the DSMC streams still run ARS on AES-NI, which
   # every x86-64 CPU since 2010 has, so that they are the same bits as the native build's.
   add_compile_options(-maes)
+  if(GRANULAR_SANITIZE)
+    # The sanitizers then check the AVX2 kernels (pair rows, list scan, kicks' AES-NI lanes),
+    # which every x86-64 CPU since 2013 runs; the AVX-512 ones are checked by their bitwise
+    # tests against these and the scalar forms.
+    add_compile_options(-mavx2 -mfma)
+  endif()
 endif()
 if(GRANULAR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
