@@ -28,7 +28,7 @@ inline bool select_shell_pairs(const PairArrays& a, std::size_t, const std::int3
   const __m256d L = _mm256_set1_pd(box.L), inv_L = _mm256_set1_pd(box.inv_L);
   const __m256d R1sq = _mm256_set1_pd(shell.R1 * shell.R1);
   const __m256d R2sq = _mm256_set1_pd(shell.R2 * shell.R2);
-  int core = 0;
+  __m256d core = _mm256_setzero_pd();
   std::uint32_t m = 0;
   for (std::uint32_t k = k0; k < k1; k += 4) {
     const std::uint32_t left = k1 - k;
@@ -56,11 +56,12 @@ inline bool select_shell_pairs(const PairArrays& a, std::size_t, const std::int3
     const __m256d dz = minimum_image_lanes(_mm256_sub_pd(zi, partners(a.z)), L, inv_L);
     // The scalar loop's order of operations, as in the AVX-512 form.
     const __m256d r2 = _mm256_fmadd_pd(dz, dz, _mm256_fmadd_pd(dx, dx, _mm256_mul_pd(dy, dy)));
-    const int inside =
-        _mm256_movemask_pd(_mm256_and_pd(valid, _mm256_cmp_pd(r2, R2sq, _CMP_LT_OQ)));
-    const int hit_core = inside & _mm256_movemask_pd(_mm256_cmp_pd(r2, R1sq, _CMP_LE_OQ));
-    core |= hit_core;
-    const int shell_lanes = inside & ~hit_core;
+    const __m256d inside = _mm256_and_pd(valid, _mm256_cmp_pd(r2, R2sq, _CMP_LT_OQ));
+    const __m256d in_core = _mm256_cmp_pd(r2, R1sq, _CMP_LE_OQ);
+    // In a register: as an integer it was spilled and or-ed into memory at every step, a chain
+    // through the stack.
+    core = _mm256_or_pd(core, _mm256_and_pd(inside, in_core));
+    const int shell_lanes = _mm256_movemask_pd(_mm256_andnot_pd(in_core, inside));
     // Whole vectors stored at m (the buffers have room past kChunk); the next store, or the
     // count, covers the lanes past the kept ones.
     _mm_storeu_si128(reinterpret_cast<__m128i*>(out.i + m), compress_lanes(shell_lanes, i));
@@ -72,7 +73,7 @@ inline bool select_shell_pairs(const PairArrays& a, std::size_t, const std::int3
     m += static_cast<std::uint32_t>(__builtin_popcount(shell_lanes));
   }
   out.count = m;
-  return core != 0;
+  return _mm256_movemask_pd(core) != 0;
 }
 
 // The second vector stage, on the shell pairs only: the shell force, and with friction
