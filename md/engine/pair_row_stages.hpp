@@ -1,6 +1,7 @@
 // The stages of the vector pair rows (pair_rows_vector.hpp) that do not depend on the vector
-// width: the entries' row labels, the buffer of shell pairs, the scalar scatter into both
-// partners, and the loop over chunks that runs a width's own select and evaluate stages.
+// width: the entries' row labels, the buffer of shell pairs, the force evaluation on a width's
+// lanes, the scalar scatter into both partners, and the loop over chunks that runs a width's own
+// select stage.
 #pragma once
 
 #include <algorithm>
@@ -121,10 +122,55 @@ inline void scatter_shell_pairs(const PairArrays& a, const ShellPairs& pairs, Ro
   }
 }
 
-// The rows [begin, end) chunk by chunk: label each entry with its row, then a width's own stages,
-// Select (the shell pairs into the buffer; returns whether a pair was inside the core) and
-// Evaluate (their forces), then the scatter. Returns whether a pair was inside the core.
-template <class Law, auto Select, auto Evaluate>
+// The second vector stage, on the shell pairs only (every lane busy): the shell force, and with
+// friction SolidFriction::coefficient, with the scalar loop's operations lane-wise. Written
+// once for both widths: `Lanes` (in pair_rows_avx512.cpp and pair_rows_avx2.cpp) gives the
+// vector type V, its loads, stores, square root, max and fused multiply-add, and the pairs'
+// relative velocity. V's + - * / are GCC's element-wise operators; no product here feeds a sum
+// (where GCC would fuse the two), except in g, which is fused explicitly as the scalar loop's
+// is.
+template <class Lanes, class Law>
+void evaluate_shell_pairs(const PairArrays& a, const ShellPotential& shell, const Law& law,
+                          ShellPairs& pairs) {
+  using V = typename Lanes::V;
+  const V R1 = Lanes::set1(shell.R1), R2 = Lanes::set1(shell.R2);
+  const V amplitude = Lanes::set1(2.0 * shell.V0 * (shell.R2 - shell.R1));
+  for (std::uint32_t q = 0; q < pairs.count; q += Lanes::kWidth) {
+    const std::uint32_t left = pairs.count - q;
+    // Padding lanes hold r2 = 0: their results are never read.
+    const V r = Lanes::sqrt(Lanes::load_first(pairs.r2 + q, left));
+    const V s = r - R1;
+    const V normal = ((R2 - r) * amplitude) / ((s * s) * s);
+    const V radial = normal / r;
+    if constexpr (Law::kUsesVelocity) {
+      const std::int32_t* i = pairs.i + q;
+      const std::int32_t* j = pairs.j + q;
+      const V gx = Lanes::relative(a.vx, i, j, left), gy = Lanes::relative(a.vy, i, j, left),
+              gz = Lanes::relative(a.vz, i, j, left);
+      const V g = Lanes::sqrt(Lanes::fmadd(gz, gz, Lanes::fmadd(gx, gx, gy * gy)));
+      const V stick = (Lanes::set1(2.0 * law.mu) * normal) * Lanes::set1(law.dt);
+      // (-mu |F^n|) / max(...) is exactly -c of the scalar form (rounding is odd-symmetric).
+      const V minus_c =
+          (normal * Lanes::set1(-law.mu)) / Lanes::max(Lanes::max(stick, g), Lanes::set1(1e-300));
+      const V dx = Lanes::load(pairs.dx + q), dy = Lanes::load(pairs.dy + q),
+              dz = Lanes::load(pairs.dz + q);
+      Lanes::store(pairs.px + q, radial * dx);
+      Lanes::store(pairs.py + q, radial * dy);
+      Lanes::store(pairs.pz + q, radial * dz);
+      Lanes::store(pairs.qx + q, minus_c * gx);
+      Lanes::store(pairs.qy + q, minus_c * gy);
+      Lanes::store(pairs.qz + q, minus_c * gz);
+    } else {
+      (void)a, (void)law;
+      Lanes::store(pairs.radial + q, radial);
+    }
+  }
+}
+
+// The rows [begin, end) chunk by chunk: label each entry with its row, then a width's own select
+// stage, Select (the shell pairs into the buffer; returns whether a pair was inside the core),
+// the evaluate stage on its Lanes, and the scatter. Returns whether a pair was inside the core.
+template <class Law, class Lanes, auto Select>
 bool run_in_stages(const PairArrays& a, const NeighborList& list, const Box& box,
                    const ShellPotential& shell, const Law& law, std::size_t begin,
                    std::size_t end) {
@@ -139,7 +185,7 @@ bool run_in_stages(const PairArrays& a, const NeighborList& list, const Box& box
     const std::uint32_t k1 = std::min(last, k0 + kChunk);
     row = label_rows(offsets, row, k0, k1, rows);
     core = Select(a, list.rows(), list.entries(), rows, k0, k1, box, shell, pairs) || core;
-    Evaluate(a, shell, law, pairs);
+    evaluate_shell_pairs<Lanes>(a, shell, law, pairs);
     scatter_shell_pairs<Law>(a, pairs, sums);
   }
   flush_row<Law>(a, sums);

@@ -76,55 +76,28 @@ inline bool select_shell_pairs(const PairArrays& a, std::size_t, const std::int3
   return _mm256_movemask_pd(core) != 0;
 }
 
-// The second vector stage, on the shell pairs only: the shell force, and with friction
-// SolidFriction::coefficient, with the scalar loop's operations lane-wise.
-template <class Law>
-void evaluate_shell_pairs(const PairArrays& a, const ShellPotential& shell, const Law& law,
-                          ShellPairs& pairs) {
-  const __m256d R1 = _mm256_set1_pd(shell.R1), R2 = _mm256_set1_pd(shell.R2);
-  const __m256d amplitude = _mm256_set1_pd(2.0 * shell.V0 * (shell.R2 - shell.R1));
-  for (std::uint32_t q = 0; q < pairs.count; q += 4) {
-    const __m128i valid_words = first_lanes_words(pairs.count - q);
-    const __m256d valid = first_lanes_doubles(valid_words);
-    // Padding lanes hold r2 = 0: their results are never read.
-    const __m256d r = _mm256_sqrt_pd(_mm256_maskload_pd(pairs.r2 + q, _mm256_castpd_si256(valid)));
-    const __m256d s = _mm256_sub_pd(r, R1);
-    const __m256d normal = _mm256_div_pd(_mm256_mul_pd(_mm256_sub_pd(R2, r), amplitude),
-                                         _mm256_mul_pd(_mm256_mul_pd(s, s), s));
-    const __m256d radial = _mm256_div_pd(normal, r);
-    if constexpr (Law::kUsesVelocity) {
-      // Scalar loads, as in the first stage; lanes past the count repeat the first pair.
-      const std::uint32_t left = pairs.count - q;
-      const std::uint32_t l1 = left > 1 ? 1 : 0, l2 = left > 2 ? 2 : 0, l3 = left > 3 ? 3 : 0;
-      const std::int32_t* i = pairs.i + q;
-      const std::int32_t* j = pairs.j + q;
-      auto relative = [&](const double* v) {
-        return _mm256_sub_pd(_mm256_setr_pd(v[i[0]], v[i[l1]], v[i[l2]], v[i[l3]]),
-                             _mm256_setr_pd(v[j[0]], v[j[l1]], v[j[l2]], v[j[l3]]));
-      };
-      const __m256d gx = relative(a.vx), gy = relative(a.vy), gz = relative(a.vz);
-      const __m256d g =
-          _mm256_sqrt_pd(_mm256_fmadd_pd(gz, gz, _mm256_fmadd_pd(gx, gx, _mm256_mul_pd(gy, gy))));
-      const __m256d stick = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(2.0 * law.mu), normal),
-                                          _mm256_set1_pd(law.dt));
-      // (-mu |F^n|) / max(...) is exactly -c of the scalar form (rounding is odd-symmetric).
-      const __m256d minus_c =
-          _mm256_div_pd(_mm256_mul_pd(normal, _mm256_set1_pd(-law.mu)),
-                        _mm256_max_pd(_mm256_max_pd(stick, g), _mm256_set1_pd(1e-300)));
-      const __m256d dx = _mm256_loadu_pd(pairs.dx + q), dy = _mm256_loadu_pd(pairs.dy + q),
-                    dz = _mm256_loadu_pd(pairs.dz + q);
-      _mm256_storeu_pd(pairs.px + q, _mm256_mul_pd(radial, dx));
-      _mm256_storeu_pd(pairs.py + q, _mm256_mul_pd(radial, dy));
-      _mm256_storeu_pd(pairs.pz + q, _mm256_mul_pd(radial, dz));
-      _mm256_storeu_pd(pairs.qx + q, _mm256_mul_pd(minus_c, gx));
-      _mm256_storeu_pd(pairs.qy + q, _mm256_mul_pd(minus_c, gy));
-      _mm256_storeu_pd(pairs.qz + q, _mm256_mul_pd(minus_c, gz));
-    } else {
-      (void)a, (void)law;
-      _mm256_storeu_pd(pairs.radial + q, radial);
-    }
+// The evaluate stage's operations on four lanes; the velocities by scalar loads, as in the
+// first stage (lanes past the count repeat the first pair).
+struct FourLanes {
+  using V = __m256d;
+  static constexpr std::uint32_t kWidth = 4;
+  static V set1(double v) { return _mm256_set1_pd(v); }
+  static V load(const double* p) { return _mm256_loadu_pd(p); }
+  static V load_first(const double* p, std::uint32_t count) {
+    return _mm256_maskload_pd(p,
+                              _mm256_castpd_si256(first_lanes_doubles(first_lanes_words(count))));
   }
-}
+  static void store(double* p, V v) { _mm256_storeu_pd(p, v); }
+  static V sqrt(V v) { return _mm256_sqrt_pd(v); }
+  static V max(V a, V b) { return _mm256_max_pd(a, b); }
+  static V fmadd(V a, V b, V c) { return _mm256_fmadd_pd(a, b, c); }
+  static V relative(const double* v, const std::int32_t* i, const std::int32_t* j,
+                    std::uint32_t count) {
+    const std::uint32_t l1 = count > 1 ? 1 : 0, l2 = count > 2 ? 2 : 0, l3 = count > 3 ? 3 : 0;
+    return _mm256_sub_pd(_mm256_setr_pd(v[i[0]], v[i[l1]], v[i[l2]], v[i[l3]]),
+                         _mm256_setr_pd(v[j[0]], v[j[l1]], v[j[l2]], v[j[l3]]));
+  }
+};
 
 #pragma GCC diagnostic pop
 
@@ -134,8 +107,8 @@ template <class Law>
 bool pair_rows_avx2(const PairArrays& a, const NeighborList& list, const Box& box,
                     const ShellPotential& shell, const Law& law, std::size_t begin,
                     std::size_t end) {
-  return row_stages::run_in_stages<Law, select_shell_pairs, evaluate_shell_pairs<Law>>(
-      a, list, box, shell, law, begin, end);
+  return row_stages::run_in_stages<Law, FourLanes, select_shell_pairs>(a, list, box, shell, law,
+                                                                       begin, end);
 }
 
 template bool pair_rows_avx2(const PairArrays&, const NeighborList&, const Box&,

@@ -83,54 +83,32 @@ inline bool select_shell_pairs(const PairArrays& a, std::size_t n, const std::in
   return core != 0;
 }
 
-// The second vector stage, on the shell pairs only (every lane busy): the shell force, and with
-// friction SolidFriction::coefficient, with the scalar loop's operations lane-wise.
-template <class Law>
-void evaluate_shell_pairs(const PairArrays& a, const ShellPotential& shell, const Law& law,
-                          ShellPairs& pairs) {
-  const __m512d R1 = _mm512_set1_pd(shell.R1), R2 = _mm512_set1_pd(shell.R2);
-  const __m512d amplitude = _mm512_set1_pd(2.0 * shell.V0 * (shell.R2 - shell.R1));
-  const __m512d zero = _mm512_setzero_pd();
-  for (std::uint32_t q = 0; q < pairs.count; q += 8) {
-    const std::uint32_t left = pairs.count - q;
-    const __mmask8 valid = left >= 8 ? 0xff : static_cast<__mmask8>((1u << left) - 1);
-    // Padding lanes hold r2 = 0: their results are never read.
-    const __m512d r = _mm512_sqrt_pd(_mm512_maskz_loadu_pd(valid, pairs.r2 + q));
-    const __m512d s = _mm512_sub_pd(r, R1);
-    const __m512d normal = _mm512_div_pd(_mm512_mul_pd(_mm512_sub_pd(R2, r), amplitude),
-                                         _mm512_mul_pd(_mm512_mul_pd(s, s), s));
-    const __m512d radial = _mm512_div_pd(normal, r);
-    if constexpr (Law::kUsesVelocity) {
-      const __m256i i = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pairs.i + q));
-      const __m256i j = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pairs.j + q));
-      auto gather = [&](const double* base, __m256i index) {
-        return _mm512_mask_i32gather_pd(zero, valid, index, base, 8);
-      };
-      const __m512d gx = _mm512_sub_pd(gather(a.vx, i), gather(a.vx, j));
-      const __m512d gy = _mm512_sub_pd(gather(a.vy, i), gather(a.vy, j));
-      const __m512d gz = _mm512_sub_pd(gather(a.vz, i), gather(a.vz, j));
-      const __m512d g =
-          _mm512_sqrt_pd(_mm512_fmadd_pd(gz, gz, _mm512_fmadd_pd(gx, gx, _mm512_mul_pd(gy, gy))));
-      const __m512d stick = _mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(2.0 * law.mu), normal),
-                                          _mm512_set1_pd(law.dt));
-      // (-mu |F^n|) / max(...) is exactly -c of the scalar form (rounding is odd-symmetric).
-      const __m512d minus_c =
-          _mm512_div_pd(_mm512_mul_pd(normal, _mm512_set1_pd(-law.mu)),
-                        _mm512_max_pd(_mm512_max_pd(stick, g), _mm512_set1_pd(1e-300)));
-      const __m512d dx = _mm512_loadu_pd(pairs.dx + q), dy = _mm512_loadu_pd(pairs.dy + q),
-                    dz = _mm512_loadu_pd(pairs.dz + q);
-      _mm512_storeu_pd(pairs.px + q, _mm512_mul_pd(radial, dx));
-      _mm512_storeu_pd(pairs.py + q, _mm512_mul_pd(radial, dy));
-      _mm512_storeu_pd(pairs.pz + q, _mm512_mul_pd(radial, dz));
-      _mm512_storeu_pd(pairs.qx + q, _mm512_mul_pd(minus_c, gx));
-      _mm512_storeu_pd(pairs.qy + q, _mm512_mul_pd(minus_c, gy));
-      _mm512_storeu_pd(pairs.qz + q, _mm512_mul_pd(minus_c, gz));
-    } else {
-      (void)a, (void)law;
-      _mm512_storeu_pd(pairs.radial + q, radial);
-    }
+// The evaluate stage's operations on eight lanes; the velocities by masked gathers.
+struct EightLanes {
+  using V = __m512d;
+  static constexpr std::uint32_t kWidth = 8;
+  static __mmask8 first(std::uint32_t count) {
+    return count >= 8 ? 0xff : static_cast<__mmask8>((1u << count) - 1);
   }
-}
+  static V set1(double v) { return _mm512_set1_pd(v); }
+  static V load(const double* p) { return _mm512_loadu_pd(p); }
+  static V load_first(const double* p, std::uint32_t count) {
+    return _mm512_maskz_loadu_pd(first(count), p);
+  }
+  static void store(double* p, V v) { _mm512_storeu_pd(p, v); }
+  static V sqrt(V v) { return _mm512_sqrt_pd(v); }
+  static V max(V a, V b) { return _mm512_max_pd(a, b); }
+  static V fmadd(V a, V b, V c) { return _mm512_fmadd_pd(a, b, c); }
+  static V relative(const double* v, const std::int32_t* i, const std::int32_t* j,
+                    std::uint32_t count) {
+    auto gather = [&](const std::int32_t* index) {
+      return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), first(count),
+                                      _mm256_loadu_si256(reinterpret_cast<const __m256i*>(index)),
+                                      v, 8);
+    };
+    return _mm512_sub_pd(gather(i), gather(j));
+  }
+};
 
 #pragma GCC diagnostic pop
 
@@ -140,8 +118,8 @@ template <class Law>
 bool pair_rows_avx512(const PairArrays& a, const NeighborList& list, const Box& box,
                       const ShellPotential& shell, const Law& law, std::size_t begin,
                       std::size_t end) {
-  return row_stages::run_in_stages<Law, select_shell_pairs, evaluate_shell_pairs<Law>>(
-      a, list, box, shell, law, begin, end);
+  return row_stages::run_in_stages<Law, EightLanes, select_shell_pairs>(a, list, box, shell, law,
+                                                                        begin, end);
 }
 
 template bool pair_rows_avx512(const PairArrays&, const NeighborList&, const Box&,
