@@ -15,10 +15,6 @@ namespace {
 
 using row_stages::ShellPairs;
 
-// GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on masked gathers (GCC PR 105593,
-// fixed in GCC 13); the warning is about the header's dummy operands.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
 // The first vector stage: entries [k0, k1) four at a time; the pairs inside the shell are
 // compressed into `out` with their separations. Returns whether a pair was inside the core.
@@ -98,8 +94,6 @@ struct FourLanes {
                          _mm256_setr_pd(v[j[0]], v[j[l1]], v[j[l2]], v[j[l3]]));
   }
 };
-
-#pragma GCC diagnostic pop
 
 }  // namespace
 

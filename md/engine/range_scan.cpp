@@ -89,8 +89,6 @@ std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, const Candid
 #endif
 
 #if GRANULAR_VECTOR_SCAN == 4
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // scan_avx512 on four lanes, with the compress from a permutation table (simd_lanes.hpp).
 std::uint32_t scan_avx2(const RangeScanInputs& in, std::size_t i, const CandidateRuns& runs,
                         std::int32_t* out) {
@@ -135,7 +133,6 @@ std::uint32_t scan_avx2(const RangeScanInputs& in, std::size_t i, const Candidat
   }
   return m;
 }
-#pragma GCC diagnostic pop
 #endif
 
 }  // namespace
