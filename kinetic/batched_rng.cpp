@@ -14,6 +14,11 @@
 #if defined(__AES__)
 #include "ars_lanes.hpp"
 #endif
+#if !defined(GRANULAR_AVX512_RNG) && defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+// glibc's libmvec: the 8-lane AVX2 logf (within 4 ulp).
+extern "C" __m256 _ZGVdN8v_logf(__m256);
+#endif
 #if defined(GRANULAR_AVX512_RNG)
 // glibc's libmvec (part of libc6; libm.so pulls it in as needed): the 16-lane logf gcc calls
 // under -ffast-math, called directly so that the rest of this file keeps IEEE semantics. Its
@@ -276,6 +281,53 @@ PolarTries polar_tries(const DiscTries& tries, std::size_t g) {
 }
 }  // namespace
 
+#if defined(__AVX2__) && defined(__FMA__)
+// The AVX2 form: the tries' transform eight lanes at a time, with glibc's 8-lane logf (within 4
+// ulp of std::log's float result) and IEEE division and square root, the scalar form's
+// operations otherwise. The scalar form, one std::log at a time with its branches, took half a
+// DSMC run's samples on a CPU with AVX2 but no AVX-512.
+std::size_t BatchedRng::polar_normals(double* out) {
+  DiscTries tries;
+  draw_tries(key_, kNormalBlocks, normal_refills_++, tries);
+  // The try's coordinates and s in eight lanes: half h of group g.
+  auto coordinates = [&](std::size_t g, std::size_t h, __m256& x, __m256& y) {
+    const __m256 scale = _mm256_set1_ps(kCoordinate);
+    const auto* w = reinterpret_cast<const __m256i*>(tries.word.data() + 32 * g + 8 * h);
+    x = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_load_si256(w)), scale);
+    y = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_load_si256(w + 2)), scale);
+    return _mm256_fmadd_ps(x, x, _mm256_mul_ps(y, y));
+  };
+  // The logarithms first: with the library calls out of the second loop, its groups are
+  // straight-line code that the core overlaps.
+  constexpr std::size_t kGroups = kTries / 16;
+  alignas(32) std::array<float, kTries> log_s;
+  for (std::size_t g = 0; g < kGroups; ++g)
+    for (std::size_t h = 0; h < 2; ++h) {
+      __m256 x, y;
+      _mm256_store_ps(&log_s[16 * g + 8 * h], _ZGVdN8v_logf(coordinates(g, h, x, y)));
+    }
+  std::size_t n = 0;
+  for (std::size_t g = 0; g < kGroups; ++g) {
+    alignas(32) std::array<float, 16> nx, ny;
+    unsigned inside = 0;
+    for (std::size_t h = 0; h < 2; ++h) {
+      __m256 x, y;
+      const __m256 s = coordinates(g, h, x, y);
+      const __m256 f = _mm256_sqrt_ps(_mm256_div_ps(
+          _mm256_mul_ps(_mm256_set1_ps(-2.0f), _mm256_load_ps(&log_s[16 * g + 8 * h])), s));
+      _mm256_store_ps(&nx[8 * h], _mm256_mul_ps(x, f));
+      _mm256_store_ps(&ny[8 * h], _mm256_mul_ps(y, f));
+      const __m256 accepted = _mm256_and_ps(_mm256_cmp_ps(s, _mm256_set1_ps(1.0f), _CMP_LT_OQ),
+                                            _mm256_cmp_ps(s, _mm256_setzero_ps(), _CMP_GT_OQ));
+      inside |= static_cast<unsigned>(_mm256_movemask_ps(accepted)) << (8 * h);
+    }
+    // Appended without branches: every lane is written, and only the accepted ones advance.
+    for (std::size_t l = 0; l < 16; ++l) out[n] = nx[l], n += (inside >> l) & 1u;
+    for (std::size_t l = 0; l < 16; ++l) out[n] = ny[l], n += (inside >> l) & 1u;
+  }
+  return n;
+}
+#else
 std::size_t BatchedRng::polar_normals(double* out) {
   DiscTries tries;
   draw_tries(key_, kNormalBlocks, normal_refills_++, tries);
@@ -292,6 +344,7 @@ std::size_t BatchedRng::polar_normals(double* out) {
   }
   return n;
 }
+#endif
 
 namespace {
 std::size_t append_inside(const PolarTries& t, double* x, double* y) {

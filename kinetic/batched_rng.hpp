@@ -31,7 +31,8 @@ void kick_lanes(std::uint64_t seed, std::uint64_t step, const std::int32_t* tags
 // for serial Monte Carlo (DSMC), refilled in blocks from ars_blocks.hpp. Each refill is a pure
 // function of (seed, stream, refill index, kind), so a run is reproducible. Words and disc points
 // are identical on every path; normals to single-precision rounding (glibc's vector logf and
-// Newton-refined estimates on AVX-512, std::log, division and square root otherwise).
+// Newton-refined estimates on AVX-512, its 8-lane logf with division and square root on AVX2,
+// std::log, division and square root otherwise).
 class BatchedRng {
  public:
   static constexpr std::size_t kWords = 512;                     // 64-bit words per refill
