@@ -99,9 +99,8 @@ double predicted_steady_temperature(const DsmcParams& p) {
 StepCollisions collide_chunk(Gas& gas, const CandidateChunk& chunk, std::int64_t step,
                              bool lazy_noise, const InelasticHardSpheres& rule,
                              AcceptanceBound& bound, BatchedRng& rng) {
-  const auto kernel =
-      avx512_candidates_available() ? CandidateKernel::kAvx512 : CandidateKernel::kScalar;
-  return collide_ihs_chunk(gas.m, chunk, step, lazy_noise, gas.widths, rule.e, bound, rng, kernel);
+  return collide_ihs_chunk(gas.m, chunk, step, lazy_noise, gas.widths, rule.e, bound, rng,
+                           fastest_candidate_kernel());
 }
 StepCollisions collide_chunk(Gas& gas, const CandidateChunk& chunk, std::int64_t step,
                              bool lazy_noise, const CollisionMap& map, AcceptanceBound& bound,

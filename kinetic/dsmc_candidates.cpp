@@ -1,5 +1,5 @@
 // Built with -ffp-contract=off (kinetic/CMakeLists.txt): every fused multiply-add here is
-// written out, so that the scalar and the AVX-512 kernels perform the same operations in the
+// written out, so that the scalar, AVX2 and AVX-512 kernels perform the same operations in the
 // same order and give the same bits.
 #include "dsmc_candidates.hpp"
 
@@ -10,6 +10,10 @@
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #define GRANULAR_AVX512_CANDIDATES 1
+#endif
+#if defined(__AVX2__) && defined(__FMA__)
+#include <immintrin.h>
+#define GRANULAR_AVX2_CANDIDATES 1
 #endif
 
 namespace granular::kinetic {
@@ -217,14 +221,195 @@ StepCollisions collide_ihs_avx512(std::vector<Molecule>& gas, const CandidateChu
 
 }  // namespace
 
-bool avx512_candidates_available() {
-  return true;
+#endif
+
+#ifdef GRANULAR_AVX2_CANDIDATES
+namespace {
+
+// Four records, one per lane, by a 4x4 transpose of the molecules' 256-bit records (its own
+// inverse, for the stores).
+struct Records4 {
+  __m256d x, y, z, step;
+};
+
+[[gnu::always_inline]] inline void transpose(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
+  const __m256d ab_low = _mm256_unpacklo_pd(a, b), ab_high = _mm256_unpackhi_pd(a, b);
+  const __m256d cd_low = _mm256_unpacklo_pd(c, d), cd_high = _mm256_unpackhi_pd(c, d);
+  a = _mm256_permute2f128_pd(ab_low, cd_low, 0x20);
+  b = _mm256_permute2f128_pd(ab_high, cd_high, 0x20);
+  c = _mm256_permute2f128_pd(ab_low, cd_low, 0x31);
+  d = _mm256_permute2f128_pd(ab_high, cd_high, 0x31);
 }
+
+[[gnu::always_inline]] inline Records4 load_records4(const std::vector<Molecule>& gas,
+                                                     const std::uint32_t* index) {
+  Records4 r = {_mm256_load_pd(gas[index[0]].v.data()), _mm256_load_pd(gas[index[1]].v.data()),
+                _mm256_load_pd(gas[index[2]].v.data()), _mm256_load_pd(gas[index[3]].v.data())};
+  transpose(r.x, r.y, r.z, r.step);
+  return r;
+}
+
+[[gnu::always_inline]] inline void store_records4(std::vector<Molecule>& gas,
+                                                  const std::uint32_t* index, Records4 r) {
+  transpose(r.x, r.y, r.z, r.step);
+  _mm256_store_pd(gas[index[0]].v.data(), r.x);
+  _mm256_store_pd(gas[index[1]].v.data(), r.y);
+  _mm256_store_pd(gas[index[2]].v.data(), r.z);
+  _mm256_store_pd(gas[index[3]].v.data(), r.step);
+}
+
+// NoiseWidths::catch_up on four lanes. AVX2 has no int64 -> double conversion: the pending
+// count (0 <= k < 2^52) is added to 2^52's bits and 2^52 taken off, which is exact.
+void catch_up_lanes4(Records4& r, __m256i step, const NoiseWidths& widths, const double* z,
+                     std::size_t stride) {
+  const __m256i pending = _mm256_sub_epi64(step, _mm256_castpd_si256(r.step));
+  const __m256d two52 = _mm256_set1_pd(0x1.0p52);
+  const __m256d k = _mm256_sub_pd(
+      _mm256_castsi256_pd(_mm256_add_epi64(pending, _mm256_castpd_si256(two52))), two52);
+  const __m256d s = _mm256_sqrt_pd(_mm256_mul_pd(_mm256_set1_pd(widths.per_step), k));
+  r.x = _mm256_fmadd_pd(s, _mm256_loadu_pd(z), r.x);
+  r.y = _mm256_fmadd_pd(s, _mm256_loadu_pd(z + stride), r.y);
+  r.z = _mm256_fmadd_pd(s, _mm256_loadu_pd(z + 2 * stride), r.z);
+  r.step = _mm256_castsi256_pd(step);
+}
+
+// collide_ihs on the lanes in `accepted` (its mask and bits), with their disc points in lane
+// order; returns each lane's energy loss.
+__m256d collide_lanes4(double e, __m256d accepted, int accepted_bits, Records4& a, Records4& b,
+                       __m256d gx, __m256d gy, __m256d gz, __m256d g2, BatchedRng& rng) {
+  double scratch[4][8] = {};
+  const auto run =
+      rng.disc_run(static_cast<std::size_t>(__builtin_popcount(accepted_bits)), scratch);
+  alignas(32) double px[4] = {}, py[4] = {}, ps[4] = {}, proot[4] = {};
+  for (int l = 0, k = 0; l < 4; ++l)  // the run's points expanded to their lanes
+    if (accepted_bits >> l & 1)
+      px[l] = run.x[k], py[l] = run.y[k], ps[l] = run.s[k], proot[l] = run.root[k], ++k;
+  const __m256d gabs = _mm256_sqrt_pd(g2);
+  const __m256d r = _mm256_mul_pd(_mm256_load_pd(proot), gabs);
+  const __m256d mx = _mm256_fmadd_pd(r, _mm256_load_pd(px), gx);
+  const __m256d my = _mm256_fmadd_pd(r, _mm256_load_pd(py), gy);
+  const __m256d mz = _mm256_fmadd_pd(
+      gabs,
+      _mm256_sub_pd(_mm256_set1_pd(1.0), _mm256_mul_pd(_mm256_set1_pd(2.0), _mm256_load_pd(ps))),
+      gz);
+  const __m256d impulse = _mm256_set1_pd(0.25 * (1.0 + e));
+  a.x = _mm256_blendv_pd(a.x, _mm256_fnmadd_pd(impulse, mx, a.x), accepted);
+  a.y = _mm256_blendv_pd(a.y, _mm256_fnmadd_pd(impulse, my, a.y), accepted);
+  a.z = _mm256_blendv_pd(a.z, _mm256_fnmadd_pd(impulse, mz, a.z), accepted);
+  b.x = _mm256_blendv_pd(b.x, _mm256_fmadd_pd(impulse, mx, b.x), accepted);
+  b.y = _mm256_blendv_pd(b.y, _mm256_fmadd_pd(impulse, my, b.y), accepted);
+  b.z = _mm256_blendv_pd(b.z, _mm256_fmadd_pd(impulse, mz, b.z), accepted);
+  const __m256d gm = _mm256_fmadd_pd(mz, gz, _mm256_fmadd_pd(my, gy, _mm256_mul_pd(mx, gx)));
+  return _mm256_mul_pd(_mm256_set1_pd(0.125 * (1.0 - e * e)), gm);
+}
+
+// Whether the eight molecules of four candidates hold one twice (a candidate's own two differ
+// by construction): each of the four lanes' first and second against the others, rotated.
+bool repeats_a_molecule(const std::uint32_t* first, const std::uint32_t* second) {
+  const __m128i a = _mm_load_si128(reinterpret_cast<const __m128i*>(first));
+  const __m128i b = _mm_load_si128(reinterpret_cast<const __m128i*>(second));
+  const __m128i a1 = _mm_shuffle_epi32(a, 0x39), a2 = _mm_shuffle_epi32(a, 0x4e);
+  const __m128i b1 = _mm_shuffle_epi32(b, 0x39), b2 = _mm_shuffle_epi32(b, 0x4e);
+  const __m128i a3 = _mm_shuffle_epi32(a, 0x93);
+  __m128i equal = _mm_or_si128(_mm_cmpeq_epi32(a, a1), _mm_cmpeq_epi32(a, a2));
+  equal = _mm_or_si128(equal, _mm_or_si128(_mm_cmpeq_epi32(b, b1), _mm_cmpeq_epi32(b, b2)));
+  equal = _mm_or_si128(equal, _mm_or_si128(_mm_cmpeq_epi32(b, a1), _mm_cmpeq_epi32(b, a2)));
+  equal = _mm_or_si128(equal, _mm_or_si128(_mm_cmpeq_epi32(b, a3), _mm_cmpeq_epi32(b, a)));
+  return !_mm_testz_si128(equal, equal);
+}
+
+// collide_ihs_avx512 on four lanes: four candidates at once where that is the scalar loop's
+// result, the scalar loop otherwise. Candidate c's loss goes to lane c % 8 of StepCollisions,
+// so a group of four adds to one half of the lanes, the halves in turn.
+StepCollisions collide_ihs_avx2(std::vector<Molecule>& gas, const CandidateChunk& chunk,
+                                std::int64_t step, bool lazy_noise, const NoiseWidths& widths,
+                                double e, AcceptanceBound& bound, BatchedRng& rng) {
+  constexpr std::size_t kLanes = 4, kAhead = 16;
+  static_assert(StepCollisions::kLanes == 2 * kLanes);
+  const auto collide = ihs_collider(e, rng);
+  StepCollisions out;
+  const __m256i step_lanes = _mm256_set1_epi64x(step);
+  __m256d lost[2] = {_mm256_setzero_pd(), _mm256_setzero_pd()};
+  auto scalar_group = [&](std::size_t first) {
+    _mm256_store_pd(&out.lost_lanes[0], lost[0]);
+    _mm256_store_pd(&out.lost_lanes[4], lost[1]);
+    candidate_loop(gas, chunk, first, first + kLanes, step, lazy_noise, widths, bound, out,
+                   collide);
+    lost[0] = _mm256_load_pd(&out.lost_lanes[0]);
+    lost[1] = _mm256_load_pd(&out.lost_lanes[4]);
+  };
+  std::size_t c = 0;
+  for (; c + kLanes <= chunk.count; c += kLanes) {
+    for (std::size_t k = c + kAhead; k < std::min(c + kAhead + kLanes, chunk.count); ++k)
+      __builtin_prefetch(&gas[chunk.first[k]], 1), __builtin_prefetch(&gas[chunk.second[k]], 1);
+    if (repeats_a_molecule(&chunk.first[c], &chunk.second[c])) {
+      scalar_group(c);
+      continue;
+    }
+    Records4 a = load_records4(gas, &chunk.first[c]), b = load_records4(gas, &chunk.second[c]);
+    if (lazy_noise) {
+      catch_up_lanes4(a, step_lanes, widths, chunk.noise_row(0) + c, chunk.count);
+      catch_up_lanes4(b, step_lanes, widths, chunk.noise_row(3) + c, chunk.count);
+    }
+    const __m256d gx = _mm256_sub_pd(a.x, b.x), gy = _mm256_sub_pd(a.y, b.y),
+                  gz = _mm256_sub_pd(a.z, b.z);
+    const __m256d g2 = _mm256_fmadd_pd(gz, gz, _mm256_fmadd_pd(gy, gy, _mm256_mul_pd(gx, gx)));
+    const __m256d g_max = _mm256_set1_pd(bound.g_max);
+    if (_mm256_movemask_pd(_mm256_cmp_pd(g2, _mm256_mul_pd(g_max, g_max), _CMP_GT_OQ))) {
+      scalar_group(c);
+      continue;
+    }
+    const __m256d threshold = _mm256_mul_pd(_mm256_loadu_pd(&chunk.acceptance[c]), g_max);
+    const __m256d accepted = _mm256_cmp_pd(_mm256_mul_pd(threshold, threshold), g2, _CMP_LT_OQ);
+    const int accepted_bits = _mm256_movemask_pd(accepted);
+    if (accepted_bits) {
+      // A rejected lane adds +0, as in the AVX-512 kernel: the scalar loop's sums.
+      __m256d& half = lost[(c / kLanes) % 2];
+      half =
+          _mm256_add_pd(half, _mm256_and_pd(accepted, collide_lanes4(e, accepted, accepted_bits, a,
+                                                                     b, gx, gy, gz, g2, rng)));
+      out.accepted += __builtin_popcount(accepted_bits);
+    }
+    store_records4(gas, &chunk.first[c], a);
+    store_records4(gas, &chunk.second[c], b);
+  }
+  _mm256_store_pd(&out.lost_lanes[0], lost[0]);
+  _mm256_store_pd(&out.lost_lanes[4], lost[1]);
+  candidate_loop(gas, chunk, c, chunk.count, step, lazy_noise, widths, bound, out, collide);
+  return out;
+}
+
+}  // namespace
+#endif
+
+CandidateKernel fastest_candidate_kernel() {
+#if defined(GRANULAR_AVX512_CANDIDATES)
+  return CandidateKernel::kAvx512;
+#elif defined(GRANULAR_AVX2_CANDIDATES)
+  return CandidateKernel::kAvx2;
 #else
-bool avx512_candidates_available() {
+  return CandidateKernel::kScalar;
+#endif
+}
+bool candidate_kernel_available(CandidateKernel kernel) {
+  switch (kernel) {
+    case CandidateKernel::kScalar:
+      return true;
+    case CandidateKernel::kAvx2:
+#ifdef GRANULAR_AVX2_CANDIDATES
+      return true;
+#else
+      return false;
+#endif
+    case CandidateKernel::kAvx512:
+#ifdef GRANULAR_AVX512_CANDIDATES
+      return true;
+#else
+      return false;
+#endif
+  }
   return false;
 }
-#endif
 
 StepCollisions collide_ihs_chunk(std::vector<Molecule>& gas, const CandidateChunk& chunk,
                                  std::int64_t step, bool lazy_noise, const NoiseWidths& widths,
@@ -233,6 +418,10 @@ StepCollisions collide_ihs_chunk(std::vector<Molecule>& gas, const CandidateChun
 #ifdef GRANULAR_AVX512_CANDIDATES
   if (kernel == CandidateKernel::kAvx512)
     return collide_ihs_avx512(gas, chunk, step, lazy_noise, widths, e, bound, rng);
+#endif
+#ifdef GRANULAR_AVX2_CANDIDATES
+  if (kernel == CandidateKernel::kAvx2)
+    return collide_ihs_avx2(gas, chunk, step, lazy_noise, widths, e, bound, rng);
 #endif
   (void)kernel;
   StepCollisions out;

@@ -1,6 +1,6 @@
 // The inner loop of the DSMC (dsmc.cpp): one step's candidate pairs, tested by Bird's
 // no-time-counter rule and collided, with the lazy white noise brought up to date on the way.
-// Internal to kinetic/, and exposed for the test that the AVX-512 kernel gives the scalar
+// Internal to kinetic/, and exposed for the test that the vector kernels give the scalar
 // kernel's bits.
 #pragma once
 
@@ -129,12 +129,15 @@ void candidate_loop(std::vector<Molecule>& gas, const CandidateChunk& chunk, std
 
 // Inelastic hard spheres with restitution e: v_i' = v_i - (1+e)/2 (n.g) n and the opposite for
 // v_j, the normal drawn from the law n.g on the hemisphere around g.
-enum class CandidateKernel { kScalar, kAvx512 };
+// The kernels (the same bits): the scalar loop, four candidates per AVX2 register, eight per
+// AVX-512 register, each built where the target has it.
+enum class CandidateKernel { kScalar, kAvx2, kAvx512 };
 StepCollisions collide_ihs_chunk(std::vector<Molecule>& gas, const CandidateChunk& chunk,
                                  std::int64_t step, bool lazy_noise, const NoiseWidths& widths,
                                  double e, AcceptanceBound& bound, BatchedRng& rng,
                                  CandidateKernel kernel);
-bool avx512_candidates_available();
+bool candidate_kernel_available(CandidateKernel kernel);
+CandidateKernel fastest_candidate_kernel();  // the widest built
 
 // One binary IHS collision with the disc point d (Marsaglia's map of the unit disc onto the
 // sphere gives the collision normal's direction): updates vi, vj; returns the energy lost.

@@ -1,5 +1,5 @@
-// The AVX-512 candidate kernel against the scalar one: eight candidates per register must give
-// the scalar loop's bits, velocities, noise steps, energy sum, acceptance bound and all, also
+// The vector candidate kernels against the scalar one: four or eight candidates per register must
+// give the scalar loop's bits, velocities, noise steps, energy sum, acceptance bound and all, also
 // where a group falls back to the scalar loop (a molecule twice in it, or a pair faster than
 // g_max).
 #include <gtest/gtest.h>
@@ -51,22 +51,33 @@ void expect_same_bits(const Trial& a, const Trial& b) {
   EXPECT_EQ(a.bound.updates, b.bound.updates);
 }
 
-TEST(DsmcCandidates, Avx512KernelGivesTheScalarBits) {
-  if (!avx512_candidates_available()) GTEST_SKIP() << "built without AVX-512";
-  // N = 1000: a group of 16 indices repeats one about one time in nine (fallback exercised);
-  // N = 1e5: rarely. A chunk of 203 candidates leaves a scalar tail of 3.
+// Each vector kernel built (AVX2: groups of four; AVX-512: eight) against the scalar loop.
+void expect_kernel_gives_the_scalar_bits(CandidateKernel kernel) {
+  // N = 1000: a group's molecules repeat one now and then (fallback exercised); N = 1e5:
+  // rarely. A chunk of 203 candidates leaves a scalar tail of 3.
   for (const std::size_t N : {1000u, 100000u})
     for (const bool lazy : {true, false}) {
       const Trial scalar = run(CandidateKernel::kScalar, N, 8.5, lazy, 40, 203);
-      const Trial vector = run(CandidateKernel::kAvx512, N, 8.5, lazy, 40, 203);
+      const Trial vector = run(kernel, N, 8.5, lazy, 40, 203);
       EXPECT_GT(scalar.total.accepted, 1000);
       expect_same_bits(scalar, vector);
     }
   // A bound far too low: faster pairs appear in many groups and raise it on the way.
   const Trial scalar = run(CandidateKernel::kScalar, 5000, 1.0, true, 20, 256);
-  const Trial vector = run(CandidateKernel::kAvx512, 5000, 1.0, true, 20, 256);
+  const Trial vector = run(kernel, 5000, 1.0, true, 20, 256);
   EXPECT_GT(scalar.bound.updates, 3);
   expect_same_bits(scalar, vector);
+}
+
+TEST(DsmcCandidates, Avx512KernelGivesTheScalarBits) {
+  if (!candidate_kernel_available(CandidateKernel::kAvx512))
+    GTEST_SKIP() << "built without AVX-512";
+  expect_kernel_gives_the_scalar_bits(CandidateKernel::kAvx512);
+}
+
+TEST(DsmcCandidates, Avx2KernelGivesTheScalarBits) {
+  if (!candidate_kernel_available(CandidateKernel::kAvx2)) GTEST_SKIP() << "built without AVX2";
+  expect_kernel_gives_the_scalar_bits(CandidateKernel::kAvx2);
 }
 
 // Collisions conserve momentum, and the noise adds exactly its normals times the width.
