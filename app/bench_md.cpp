@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "ars_blocks.hpp"
 #include "bench_accuracy.hpp"
 #include "bench_md_ceiling.hpp"
 #include "bench_md_runs.hpp"
@@ -18,6 +19,7 @@
 #include "cli_helpers.hpp"
 #include "initial_state.hpp"
 #include "openmp_runtime.hpp"
+#include "pair_rows_vector.hpp"
 
 namespace granular::app {
 namespace {
@@ -204,6 +206,8 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   else
     fmt::print("list skin: {:g}\n", skin.first);
   fmt::print("OpenMP runtime: {}\n", md::openmp_runtime_name());
+  fmt::print("kernels: pair rows and list scan {}; random blocks {}\n", md::pair_rows_form(),
+             random_blocks_engine());
   table.print();
   table.write_csv(dir + "/md.csv");
   if (sweeps) {

@@ -33,6 +33,18 @@
 
 namespace granular::md {
 
+// Which form of the pair rows (and of the list scan, chosen alike) this build runs, for a run's
+// summary and `bench md`: throughput depends on it.
+inline const char* pair_rows_form() {
+#if GRANULAR_AVX512_PAIRS
+  return "AVX-512, 8 lanes";
+#elif GRANULAR_AVX2_PAIRS
+  return "AVX2, 4 lanes";
+#else
+  return "portable";
+#endif
+}
+
 // pair_rows in vector form: adds the forces of rows [begin, end) to both partners; returns
 // whether some pair was inside the core.
 #if GRANULAR_AVX512_PAIRS
