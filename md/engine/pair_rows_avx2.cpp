@@ -15,7 +15,6 @@ namespace {
 
 using row_stages::ShellPairs;
 
-
 // The first vector stage: entries [k0, k1) four at a time; the pairs inside the shell are
 // compressed into `out` with their separations. Returns whether a pair was inside the core.
 inline bool select_shell_pairs(const PairArrays& a, std::size_t, const std::int32_t* entries,
@@ -34,7 +33,7 @@ inline bool select_shell_pairs(const PairArrays& a, std::size_t, const std::int3
     const std::int32_t* row = rows + (k - k0);
     const __m128i i = _mm_loadu_si128(reinterpret_cast<const __m128i*>(row));
     // Both particles' coordinates by scalar loads, which on AMD's Zen 3 cost less than its
-    // gathers (the rows 1.25x faster at phi = 0.40, N = 32000). Lanes past `left` repeat the
+    // gathers (the rows 1.34x faster at phi = 0.40, N = 32000). Lanes past `left` repeat the
     // first entry (the labels there may be stale), and are masked off below.
     const std::uint32_t l1 = left > 1 ? 1 : 0, l2 = left > 2 ? 2 : 0, l3 = left > 3 ? 3 : 0;
     const std::int32_t j0 = entries[k], j1 = entries[k + l1], j2 = entries[k + l2],
