@@ -19,7 +19,7 @@
 #include "cli_helpers.hpp"
 #include "initial_state.hpp"
 #include "openmp_runtime.hpp"
-#include "pair_rows_vector.hpp"
+#include "simd_lanes.hpp"
 
 namespace granular::app {
 namespace {
@@ -206,7 +206,7 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   else
     fmt::print("list skin: {:g}\n", skin.first);
   fmt::print("OpenMP runtime: {}\n", md::openmp_runtime_name());
-  fmt::print("kernels: pair rows and list scan {}; random blocks {}\n", md::pair_rows_form(),
+  fmt::print("kernels: pair rows and list scan {}; random blocks {}\n", md::vector_kernels_form(),
              random_blocks_engine());
   table.print();
   table.write_csv(dir + "/md.csv");

@@ -14,7 +14,7 @@
 #include "atomic_file.hpp"
 #include "initial_state.hpp"
 #include "openmp_runtime.hpp"
-#include "pair_rows_vector.hpp"
+#include "simd_lanes.hpp"
 #include "xyz.hpp"
 
 namespace granular::md {
@@ -341,7 +341,7 @@ void write_summary(const Simulation& sim, const scene::Scene& scene, const std::
   j["steps"] = e.step_count();
   j["threads"] = threads;
   j["openmp_runtime"] = openmp_runtime_name();  // throughput depends on it (CMakeLists.txt)
-  j["vector_kernels"] = {{"pair_rows", pair_rows_form()},
+  j["vector_kernels"] = {{"pair_rows", vector_kernels_form()},
                          {"random_blocks", random_blocks_engine()}};
   if (choice) {
     nlohmann::json rates;  // each count's last window, atom-steps/s

@@ -130,9 +130,9 @@ template <class Law>
 bool run_pair_rows(const PairArrays& a, const NeighborList& list, const Box& box,
                    const ShellPotential& shell, const Law& law, std::size_t begin,
                    std::size_t end) {
-#if GRANULAR_AVX512_PAIRS
+#if GRANULAR_AVX512_KERNELS
   return pair_rows_avx512(a, list, box, shell, law, begin, end);
-#elif GRANULAR_AVX2_PAIRS
+#elif GRANULAR_AVX2_KERNELS
   return pair_rows_avx2(a, list, box, shell, law, begin, end);
 #else
   return pair_rows(a, list, box, shell, law, begin, end);

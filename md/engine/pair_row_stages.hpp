@@ -15,7 +15,7 @@
 #include "pair_arrays.hpp"
 #include "pair_rows_vector.hpp"
 
-#if GRANULAR_AVX2_PAIRS
+#if GRANULAR_AVX2_KERNELS
 #include <immintrin.h>
 
 namespace granular::md::row_stages {

@@ -3,7 +3,7 @@
 // 4-bit integers. Same operations in the same order as pair_rows, hence the same bits.
 #include "pair_rows_vector.hpp"
 
-#if GRANULAR_AVX2_PAIRS
+#if GRANULAR_AVX2_KERNELS
 
 #include <immintrin.h>
 

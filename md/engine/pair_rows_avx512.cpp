@@ -1,6 +1,6 @@
 #include "pair_rows_vector.hpp"
 
-#if GRANULAR_AVX512_PAIRS
+#if GRANULAR_AVX512_KERNELS
 
 #include <immintrin.h>
 

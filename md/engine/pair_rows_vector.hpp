@@ -8,9 +8,8 @@
 // (pair_forces.hpp), hence the same bits.
 //
 // Eight lanes on AVX-512 (pair_rows_avx512.cpp) and four on AVX2 with FMA (pair_rows_avx2.cpp),
-// each built where the compiler's target (-march=native) has it; the engine runs the widest
-// (run_pair_rows, pair_forces.hpp), the portable loop where neither is built. An AVX-512 build
-// has both, so that its tests hold the AVX2 form to the scalar bits too.
+// each built where the target has it (GRANULAR_*_KERNELS, simd_lanes.hpp); the engine runs the
+// widest (run_pair_rows, pair_forces.hpp), the portable loop where neither is built.
 #pragma once
 
 #include <cstddef>
@@ -19,41 +18,19 @@
 #include "contact_laws.hpp"
 #include "neighbor_list.hpp"
 #include "pair_arrays.hpp"
-
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#define GRANULAR_AVX512_PAIRS 1
-#else
-#define GRANULAR_AVX512_PAIRS 0
-#endif
-#if defined(__AVX2__) && defined(__FMA__)
-#define GRANULAR_AVX2_PAIRS 1
-#else
-#define GRANULAR_AVX2_PAIRS 0
-#endif
+#include "simd_lanes.hpp"
 
 namespace granular::md {
 
-// Which form of the pair rows (and of the list scan, chosen alike) this build runs, for a run's
-// summary and `bench md`: throughput depends on it.
-inline const char* pair_rows_form() {
-#if GRANULAR_AVX512_PAIRS
-  return "AVX-512, 8 lanes";
-#elif GRANULAR_AVX2_PAIRS
-  return "AVX2, 4 lanes";
-#else
-  return "portable";
-#endif
-}
-
 // pair_rows in vector form: adds the forces of rows [begin, end) to both partners; returns
 // whether some pair was inside the core.
-#if GRANULAR_AVX512_PAIRS
+#if GRANULAR_AVX512_KERNELS
 template <class Law>
 bool pair_rows_avx512(const PairArrays& a, const NeighborList& list, const Box& box,
                       const ShellPotential& shell, const Law& law, std::size_t begin,
                       std::size_t end);
 #endif
-#if GRANULAR_AVX2_PAIRS
+#if GRANULAR_AVX2_KERNELS
 template <class Law>
 bool pair_rows_avx2(const PairArrays& a, const NeighborList& list, const Box& box,
                     const ShellPotential& shell, const Law& law, std::size_t begin,

@@ -2,15 +2,7 @@
 
 #include <algorithm>
 
-#include "simd_lanes.hpp"
-
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-#define GRANULAR_VECTOR_SCAN 8
-#elif defined(__AVX2__) && defined(__FMA__)
-#define GRANULAR_VECTOR_SCAN 4
-#else
-#define GRANULAR_VECTOR_SCAN 0
-#endif
+#include "simd_lanes.hpp"  // GRANULAR_*_KERNELS: the same choice as the pair rows
 
 namespace granular::md {
 namespace {
@@ -37,7 +29,7 @@ std::uint32_t first_scanned(const RangeScanInputs& in, std::size_t i, std::uint3
   return m;
 }
 
-#if GRANULAR_VECTOR_SCAN == 8
+#if GRANULAR_AVX512_KERNELS
 // GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on masked loads and gathers (GCC PR
 // 105593, fixed in GCC 13); the warning is about the header's dummy operands.
 #pragma GCC diagnostic push
@@ -88,7 +80,7 @@ std::uint32_t scan_avx512(const RangeScanInputs& in, std::size_t i, const Candid
 #pragma GCC diagnostic pop
 #endif
 
-#if GRANULAR_VECTOR_SCAN == 4
+#if GRANULAR_AVX2_KERNELS && !GRANULAR_AVX512_KERNELS
 // scan_avx512 on four lanes, with the compress from a permutation table (simd_lanes.hpp).
 std::uint32_t scan_avx2(const RangeScanInputs& in, std::size_t i, const CandidateRuns& runs,
                         std::int32_t* out) {
@@ -139,9 +131,9 @@ std::uint32_t scan_avx2(const RangeScanInputs& in, std::size_t i, const Candidat
 
 std::uint32_t scan_runs(const RangeScanInputs& in, std::size_t i, const CandidateRuns& runs,
                         std::int32_t* out) {
-#if GRANULAR_VECTOR_SCAN == 8
+#if GRANULAR_AVX512_KERNELS
   return scan_avx512(in, i, runs, out);
-#elif GRANULAR_VECTOR_SCAN == 4
+#elif GRANULAR_AVX2_KERNELS
   return scan_avx2(in, i, runs, out);
 #else
   std::uint32_t m = 0;

@@ -9,7 +9,32 @@
 #include <immintrin.h>
 #endif
 
+// Which vector forms of the engine's kernels (the pair rows, the list scan) this build
+// compiles, from the compiler's target (-march=native); each kernel runs the widest. An AVX-512
+// build has both, so that its tests hold the AVX2 forms to the scalar bits too.
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#define GRANULAR_AVX512_KERNELS 1
+#else
+#define GRANULAR_AVX512_KERNELS 0
+#endif
+#if defined(__AVX2__) && defined(__FMA__)
+#define GRANULAR_AVX2_KERNELS 1
+#else
+#define GRANULAR_AVX2_KERNELS 0
+#endif
+
 namespace granular::md {
+
+// The form those kernels run in, for a run's summary and `bench md`: throughput depends on it.
+inline const char* vector_kernels_form() {
+#if GRANULAR_AVX512_KERNELS
+  return "AVX-512, 8 lanes";
+#elif GRANULAR_AVX2_KERNELS
+  return "AVX2, 4 lanes";
+#else
+  return "portable";
+#endif
+}
 
 #if defined(__AVX512F__)
 // GCC 12's own intrinsic headers trip -Wmaybe-uninitialized on _mm512_roundscale_pd (GCC PR
@@ -25,7 +50,7 @@ inline __m512d minimum_image_lanes(__m512d d, __m512d L, __m512d inv_L) {
 #pragma GCC diagnostic pop
 #endif
 
-#if defined(__AVX2__) && defined(__FMA__)
+#if GRANULAR_AVX2_KERNELS
 // Box::minimum_image on four lanes.
 inline __m256d minimum_image_lanes(__m256d d, __m256d L, __m256d inv_L) {
   const __m256d images =

@@ -289,7 +289,7 @@ TEST(PairKernel, ForcesAreBitwiseTheSameOnOneTwoAndThreeThreads) {
             300);
 }
 
-#if GRANULAR_AVX2_PAIRS
+#if GRANULAR_AVX2_KERNELS
 namespace {
 
 // Forces of every row by one form of the rows, in three row ranges in turn (as slabs
@@ -343,7 +343,7 @@ long expect_vector_rows_give_the_scalar_bits(md::Particles p, const md::Box& box
                                 << Law::kKeepsFrictionPart;
       EXPECT_EQ(core_vector, expect_core) << form;
     };
-#if GRANULAR_AVX512_PAIRS
+#if GRANULAR_AVX512_KERNELS
     expect_scalar_bits("AVX-512", [&](auto& a, auto begin, auto end) {
       return md::pair_rows_avx512(a, list, box, physics.shell, law, begin, end);
     });
@@ -368,7 +368,7 @@ long expect_vector_rows_give_the_scalar_bits(md::Particles p, const md::Box& box
 // entries spanning more rows than its window of row coordinates, which are then gathered), and a
 // pair inside the core, which all must report.
 TEST(PairKernel, VectorRowsGiveTheScalarRowsBits) {
-#if !GRANULAR_AVX2_PAIRS
+#if !GRANULAR_AVX2_KERNELS
   GTEST_SKIP() << "built without AVX2";
 #else
   md::Box dense_box;
