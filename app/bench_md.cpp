@@ -49,6 +49,9 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   // The targets: full/conservative and 2T/1T from N = 32000, the cost flat from the
   // smallest N to the largest, the memory.
   constexpr double kTargetsFrom = 32000;
+  // Every N is timed over the same simulated time, 100 steps after 10 (TimedRun): about what
+  // 3e7 atom-steps, a configuration's share, are at N = 350000.
+  constexpr int kWindowSteps = 100;
   TargetTally targets;
   // At the largest N, if the engine sweeps there, each run also with separate passes.
   const bool sweeps = sizes.back() >= static_cast<double>(md::Engine::kSweptStepsFrom);
@@ -94,9 +97,11 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
           ph.skin = settled_skin(starts[s], boxes[s], ph);
           ph.adaptive_skin = true;
         }
+        // About 3e7 atom-steps a configuration, in windows of kWindowSteps (TimedRun).
+        const int windows =
+            std::max(1, static_cast<int>(std::lround(3e7 / kWindowSteps / sizes[s])));
         for (int t : thread_counts)
-          runs.push_back(
-              {&starts[s], &boxes[s], ph, t, std::max(100, static_cast<int>(3e7 / sizes[s]))});
+          runs.push_back({&starts[s], &boxes[s], ph, t, kWindowSteps, windows});
       }
     const std::size_t passes_from = runs.size(), largest = sizes.size() - 1;
     if (sweeps)
@@ -241,11 +246,13 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   targets.print_and_write(dir + "/md_targets.csv");
   fmt::print(
       "(atom_steps_per_s: the median over {} rounds, in each of which every configuration ran "
-      "once; full/conservative, 2T/1T and cost_vs_smallest_N (time per atom-step relative to the "
-      "smallest N): medians of the ratios within each round, with their extremes; full+books: "
+      "once, each N over the same {} steps after 10 from its melted start, in as many fresh "
+      "engines as make about 3e7 atom-steps; full/conservative, 2T/1T and cost_vs_smallest_N "
+      "(time per atom-step relative to the smallest N): medians of the ratios within each round, "
+      "with their extremes; full+books: "
       "the friction's work booked, as with [observe] thermo_every)\n-> {}/md.csv, "
       "md_run_cost.csv, md_targets.csv{}{}\n",
-      repeats, dir, ceiling_at != sizes.end() ? ", md_ceiling.csv" : "",
+      repeats, kWindowSteps, dir, ceiling_at != sizes.end() ? ", md_ceiling.csv" : "",
       sweeps ? ", md_sweep.csv, md_pairs.csv" : "");
   return 0;
 }

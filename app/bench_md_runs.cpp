@@ -48,12 +48,16 @@ std::vector<std::vector<double>> interleaved_rates(const std::vector<TimedRun>& 
       const std::size_t i = round % 2 ? runs.size() - 1 - k : k;
       const TimedRun& run = runs[i];
       omp_set_num_threads(run.threads);
-      md::Engine engine(*run.start, *run.box, run.physics);
-      engine.set_swept_steps(run.sweeping);
-      engine.set_paired_steps(run.pairing);
-      engine.run_steps(10);  // first rebuilds and page faults out of the timing
-      const double s = seconds_of([&] { engine.run_steps(run.steps); });
-      rates[i].push_back(static_cast<double>(run.start->size()) * run.steps / s);
+      double seconds = 0.0;
+      for (int window = 0; window < run.windows; ++window) {
+        md::Engine engine(*run.start, *run.box, run.physics);
+        engine.set_swept_steps(run.sweeping);
+        engine.set_paired_steps(run.pairing);
+        engine.run_steps(10);  // first rebuilds and page faults out of the timing
+        seconds += seconds_of([&] { engine.run_steps(run.steps); });
+      }
+      rates[i].push_back(static_cast<double>(run.start->size()) * run.steps * run.windows /
+                         seconds);
     }
   }
   return rates;

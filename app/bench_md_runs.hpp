@@ -20,13 +20,22 @@ const char* model_name(Model m);
 int threads_run_takes(std::size_t n);
 md::Physics model_physics(Model model, double dt = 0.0005, double skin = 0.15);
 
-// One timed configuration: `steps` steps of a fresh engine from `start` on `threads` threads.
+// One timed configuration: `windows` times, a fresh engine from `start` on `threads` threads,
+// timed over `steps` steps after 10 untimed ones; the rate is the windows' atom-steps over their
+// summed time. Several windows rather than one longer run where a small N needs more steps to
+// time: then every N is timed over the same stretch of simulated time from the same kind of
+// start. A heated or frictional fluid cools from the start's T = 1 towards T_s, and its lists
+// live longer as it does (N = 4000, phi = 0.40, full model: 19 builds in steps 110 to 1110, 7
+// in steps 7110 to 8110), so one run of 7500 steps at N = 4000 had timed a cooler, cheaper
+// fluid than 100 steps at N = 350000, and put that into the cost per atom-step against N and
+// into full/conservative at small N (above 1 at N = 4000, phi = 0.40).
 struct TimedRun {
   const md::Particles* start;
   const md::Box* box;
   md::Physics physics;
   int threads;
   int steps;
+  int windows = 1;
   md::Engine::SweptSteps sweeping = md::Engine::SweptSteps::kBySize;
   md::Engine::PairedSteps pairing = md::Engine::PairedSteps::kOnOneThread;
 };
