@@ -61,23 +61,34 @@ void NeighborList::rebuild(Particles& p, const Box& box) {
   // The drift leaves the positions unwrapped between builds (within half the skin of the box):
   // they are wrapped here, and the images they cross are counted.
   const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (n >= kParallelPassFrom)
+  // Raw restrict pointers: through the vectors' members the loop stayed scalar, a tenth of a
+  // build at phi = 0.10 (N = 32000, one thread: 0.20 ms of 3.0).
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict z = p.z.data();
+  std::int32_t* __restrict ix = p.ix.data();
+  std::int32_t* __restrict iy = p.iy.data();
+  std::int32_t* __restrict iz = p.iz.data();
+#pragma omp parallel for simd schedule(static) if (n >= kParallelPassFrom)
   for (std::size_t i = 0; i < n; ++i) {
-    p.ix[i] += box.wrap_step(p.x[i]);
-    p.iy[i] += box.wrap_step(p.y[i]);
-    p.iz[i] += box.wrap_step(p.z[i]);
+    ix[i] += box.wrap_step(x[i]);
+    iy[i] += box.wrap_step(y[i]);
+    iz[i] += box.wrap_step(z[i]);
   }
   bin(p, box);
   p.permute(grid_.order);  // counting sort by cell: now particle k lives in cell order
-  // The order is now the identity, which the fill is told instead of reading (and the memory
-  // goes back before it: the fill is the peak). cell_of follows the particles to their slots.
+  // cell_of follows the particles to their slots, gathered in place in the order's memory (a
+  // loop over the cells' ranges had cost as much, 0.29 ms of a build at phi = 0.10, N = 32000,
+  // one thread: there are 2.7 cells a particle, and each range's length is a branch). The
+  // order is then the identity, which the fill is told instead of reading, and the old cells'
+  // memory goes back before it: the fill is the peak.
+  std::uint32_t* __restrict order = grid_.order.data();
+  const std::uint32_t* __restrict cell_of = grid_.cell_of.data();
+#pragma omp parallel for schedule(static) if (n >= kParallelPassFrom)
+  for (std::size_t k = 0; k < n; ++k) order[k] = cell_of[order[k]];
+  grid_.cell_of.swap(grid_.order);
   grid_.order = {};
   grid_.order_is_identity = true;
-  const std::size_t cells = grid_.start.size() - 1;
-#pragma omp parallel for schedule(static) if (n >= kParallelPassFrom)
-  for (std::size_t c = 0; c < cells; ++c)
-    for (std::uint32_t k = grid_.start[c]; k < grid_.start[c + 1]; ++k)
-      grid_.cell_of[k] = static_cast<std::uint32_t>(c);
   fill(p, box);
 }
 

@@ -31,10 +31,13 @@ struct CandidateRuns {
   int count = 0;
   std::uint32_t candidates = 0;  // the runs' total length
   void clear() { count = 0, candidates = 0; }
+  // An empty run is written, and then overwritten by the next one. At phi = 0.10 a run of three
+  // cells is empty about one time in three, at random: as a branch, a build cost 5% to 10% more
+  // (N = 32000, one and two threads).
   void add(std::uint32_t b, std::uint32_t e) {
-    if (b >= e) return;
-    begin[count] = b, end[count] = e, ++count;
-    candidates += e - b;
+    const bool filled = b < e;
+    begin[count] = b, end[count] = e, count += filled;
+    candidates += filled ? e - b : 0;
   }
 };
 
