@@ -173,12 +173,28 @@ void NeighborList::find_candidate_runs(std::uint32_t cell, bool identity, ScanSt
       }
   }
   const std::uint32_t cx = cell - s.row_first;
-  if (cx == 0 || cx + 1 == per_side)  // the row's ends: runs that wrap around
-    return for_each_candidate_range(cell, /*skip_earlier=*/true, add);
-  // Inside the row each stencil row's three cells are one run, and the rows before this one,
-  // half of the stencil, hold only earlier particles: in cell order no later one.
-  for (int r = 0; r < s.row_count; ++r)
-    runs.add(grid_.start[s.rows[r] + cx - 1], grid_.start[s.rows[r] + cx + 2]);
+  const std::uint32_t* start = grid_.start.data();
+  // The rows before this one, half of the stencil, hold only earlier particles: in cell order
+  // no later one. Inside the row each stencil row's three cells are one run.
+  if (cx > 0 && cx + 1 < per_side) {
+    for (int r = 0; r < s.row_count; ++r)
+      runs.add(start[s.rows[r] + cx - 1], start[s.rows[r] + cx + 2]);
+    return;
+  }
+  // At the row's ends the three cells wrap around, as two runs in the stencil's order (that of
+  // for_each_candidate_range, which took ten times as long a row, 4% to 6% of a build at phi =
+  // 0.10): at the start, the last cell, then the first two; at the end, the last two, then the
+  // first, which in this cell's own row holds only earlier particles.
+  for (int r = 0; r < s.row_count; ++r) {
+    const std::uint32_t row = s.rows[r];
+    if (cx == 0) {
+      runs.add(start[row + per_side - 1], start[row + per_side]);
+      runs.add(start[row], start[row + 2]);
+    } else {
+      runs.add(start[row + per_side - 2], start[row + per_side]);
+      if (row != s.row_first) runs.add(start[row], start[row + 1]);
+    }
+  }
 }
 
 std::size_t NeighborList::sampled_need(const RangeScanInputs& in, std::size_t lo,
