@@ -1,7 +1,9 @@
 // A periodic cubic box of edge L with the origin at a corner.
 #pragma once
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace granular::md {
 
@@ -16,12 +18,19 @@ struct Box {
   double minimum_image(double d) const { return d - L * std::nearbyint(d * inv_L); }
 
   // Wraps x into [0, L) after a move of less than one box length (the list builds' wrap of
-  // positions that have drifted since the last): compares, no floor, no branches.
+  // positions that have drifted since the last) and returns the images crossed: x - L where
+  // x >= L, x + L where x < 0, else x, and then 0 where that is L (only after x = -tiny, where
+  // x + L rounds to L, outside [0, L)). Written without selects of doubles, which GCC 12 leaves
+  // as branches under its default -ftrapping-math, so that a loop over the particles
+  // vectorises: x - s L with s in {-1, 0, 1} is exactly x - L, x + L or x (-0 stays -0), and the
+  // last step clears the bits. TEST(Box, WrapStepIsTheBranchingForm) holds it to the branches.
   int wrap_step(double& x) const {
-    const bool up = x >= L, down = x < 0;
-    x = up ? x - L : down ? x + L : x;
-    x = x >= L ? 0.0 : x;  // only after x = -tiny, where x + L rounds to L, outside [0, L)
-    return static_cast<int>(up) - static_cast<int>(down);
+    const double v = x;
+    const int images = static_cast<int>(v >= L) - static_cast<int>(v < 0.0);
+    const double wrapped = v - static_cast<double>(images) * L;
+    const std::uint64_t keep = -static_cast<std::uint64_t>(wrapped < L);
+    x = std::bit_cast<double>(std::bit_cast<std::uint64_t>(wrapped) & keep);
+    return images;
   }
 
   // Wraps x into [0, L) and returns how many box lengths were removed (for unwrapping).

@@ -61,8 +61,8 @@ void NeighborList::rebuild(Particles& p, const Box& box) {
   // The drift leaves the positions unwrapped between builds (within half the skin of the box):
   // they are wrapped here, and the images they cross are counted.
   const std::size_t n = p.size();
-  // Raw restrict pointers: through the vectors' members the loop stayed scalar, a tenth of a
-  // build at phi = 0.10 (N = 32000, one thread: 0.20 ms of 3.0).
+  // Raw restrict pointers and Box::wrap_step's selects without branches: as a scalar loop it
+  // was a tenth of a build at phi = 0.10 (N = 32000, one thread: 0.20 ms of 3.0).
   double* __restrict x = p.x.data();
   double* __restrict y = p.y.data();
   double* __restrict z = p.z.data();

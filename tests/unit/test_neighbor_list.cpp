@@ -4,7 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <random>
 #include <set>
+#include <vector>
 
 #include "md_fixtures.hpp"
 #include "neighbor_list.hpp"
@@ -145,4 +150,40 @@ TEST(NeighborList, ABoxOfFewerThanThreeCellsIsOneSlab) {
   md::NeighborList list(1.1, 0.15);
   list.rebuild(p, box);
   EXPECT_EQ(list.slabs(), (std::vector<std::size_t>{0, p.size()}));
+}
+
+// The list builds' wrap (Box::wrap_step, written without branches so that its loop vectorises)
+// against the plain branching form, bit for bit, on the values a drift can leave: inside the
+// box, up to half a skin beyond either face, the faces themselves, the doubles next to them,
+// -0, and -tiny, where x + L rounds to L and the position must become 0.
+TEST(Box, WrapStepIsTheBranchingForm) {
+  auto branching = [](double L, double& x) {
+    const bool up = x >= L, down = x < 0;
+    x = up ? x - L : down ? x + L : x;
+    x = x >= L ? 0.0 : x;
+    return static_cast<int>(up) - static_cast<int>(down);
+  };
+  for (const double L : {17.36, 55.13, 1.0 / 3.0}) {
+    const md::Box box(L);
+    std::vector<double> values = {0.0,       -0.0,    L,    -L * 1e-17, -1e-300,
+                                  -4.9e-324, 0.5 * L, -0.1, L + 0.1};
+    for (const double edge : {0.0, L}) {
+      double above = edge, below = edge;
+      for (int k = 0; k < 4; ++k) {
+        above = std::nextafter(above, 2 * L), below = std::nextafter(below, -L);
+        values.push_back(above), values.push_back(below);
+      }
+    }
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> drift(-0.1, L + 0.1);
+    for (int k = 0; k < 10000; ++k) values.push_back(drift(rng));
+    for (const double v : values) {
+      double a = v, b = v;
+      const int images_a = box.wrap_step(a), images_b = branching(L, b);
+      EXPECT_EQ(images_a, images_b) << "x = " << v;
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(a), std::bit_cast<std::uint64_t>(b)) << "x = " << v;
+      EXPECT_GE(a, 0.0);
+      EXPECT_LT(a, L);
+    }
+  }
 }
