@@ -257,7 +257,8 @@ void NeighborList::fill(const Particles& p, const Box& box) {
                            grid_.order.data(),
                            identity,
                            box,
-                           list_range_ * list_range_};
+                           list_range_ * list_range_,
+                           n};
   std::vector<std::size_t> region(threads + 1, 0), used(threads, 0), block_end(threads + 1, 0);
   std::vector<std::vector<std::int32_t>> overflow(threads);
   bool overflowed = false;

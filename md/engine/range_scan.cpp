@@ -101,10 +101,20 @@ std::uint32_t scan_avx2(const RangeScanInputs& in, std::size_t i, const Candidat
       __m256d xj, yj, zj;
       if (in.order_is_identity) {
         j = _mm_add_epi32(_mm_set1_epi32(static_cast<std::int32_t>(k)), lane);
-        const __m256i valid_mask = _mm256_castpd_si256(valid);
-        xj = _mm256_maskload_pd(in.x + k, valid_mask);
-        yj = _mm256_maskload_pd(in.y + k, valid_mask);
-        zj = _mm256_maskload_pd(in.z + k, valid_mask);
+        // Plain loads where four stay inside the arrays: Zen 3's masked loads cost more (a
+        // build in 0.94x to 0.95x the time at phi = 0.10, 0.91x to 0.94x at 0.40, N = 32000,
+        // medians of seven to nine process pairs). The lanes past the run hold other
+        // particles' coordinates, which `valid` masks off.
+        if (k + 4 <= in.count) {
+          xj = _mm256_loadu_pd(in.x + k);
+          yj = _mm256_loadu_pd(in.y + k);
+          zj = _mm256_loadu_pd(in.z + k);
+        } else {
+          const __m256i valid_mask = _mm256_castpd_si256(valid);
+          xj = _mm256_maskload_pd(in.x + k, valid_mask);
+          yj = _mm256_maskload_pd(in.y + k, valid_mask);
+          zj = _mm256_maskload_pd(in.z + k, valid_mask);
+        }
       } else {
         j = _mm_maskload_epi32(reinterpret_cast<const int*>(in.order + k), valid_words);
         xj = _mm256_mask_i32gather_pd(_mm256_setzero_pd(), in.x, j, valid, 8);

@@ -8,6 +8,7 @@
 // range R2, so the forces are the same either way.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 #include "box.hpp"
@@ -21,7 +22,8 @@ struct RangeScanInputs {
   const std::uint32_t* __restrict order;  // position in cell order -> particle
   bool order_is_identity;                 // particle k sits at position k (after a rebuild)
   Box box;
-  double range2;  // (R2 + skin)^2
+  double range2;      // (R2 + skin)^2
+  std::size_t count;  // particles: x, y and z hold this many
 };
 
 // A row's candidates: runs [begin, end) of positions in the cell order, in the stencil's order
