@@ -47,7 +47,7 @@ struct Frictionless {
 // kBooked: the friction parts are kept for the books (Engine::friction_work). The forces, and so
 // the trajectory, are the same bits either way; unbooked, the pair loop writes three arrays fewer
 // per pair, and the heating's pass two sums fewer per particle: a booked step runs at 0.79 to
-// 0.92 of an unbooked one's rate at N = 32000 and 0.75 to 0.90 at N = 350000 (README,
+// 0.93 of an unbooked one's rate at N = 32000 and 0.75 to 0.90 at N = 350000 (README,
 // performance).
 template <bool kBooked>
 struct SolidFrictionLaw {

@@ -40,7 +40,7 @@ struct Physics {
   bool adaptive_skin = false;
   std::uint64_t seed = 1;
   // Whether friction_work() is booked: it needs the friction part of each force kept apart and
-  // two more sums per particle and step: a booked step runs at 0.79 to 0.92 of an unbooked one's
+  // two more sums per particle and step: a booked step runs at 0.79 to 0.93 of an unbooked one's
   // rate at N = 32000 and 0.75 to 0.90 at N = 350000 (README, performance). The trajectory is the
   // same bits either way. A scene books it when it names the thermo observable, which writes it.
   bool book_friction_work = true;
