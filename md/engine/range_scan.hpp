@@ -29,13 +29,16 @@ struct RangeScanInputs {
 // A row's candidates: runs [begin, end) of positions in the cell order, in the stencil's order
 // (up to 9 rows of cells, each one run or, where it wraps around the box, two).
 struct CandidateRuns {
-  std::uint32_t begin[18], end[18];
+  // Nine stencil rows of at most two runs each: no cell makes more than this many add() calls
+  // between clears (neighbor_list.cpp), which keeps add()'s unconditional write inside.
+  static constexpr int kMaxRuns = 18;
+  std::uint32_t begin[kMaxRuns], end[kMaxRuns];
   int count = 0;
   std::uint32_t candidates = 0;  // the runs' total length
   void clear() { count = 0, candidates = 0; }
-  // An empty run is written, and then overwritten by the next one. At phi = 0.10 a run of three
-  // cells is empty about one time in three, at random: as a branch, a build cost 5% to 10% more
-  // (N = 32000, one and two threads).
+  // An empty run is written, at index count < kMaxRuns, and then overwritten by the next one. At
+  // phi = 0.10 a run of three cells is empty about one time in three, at random: as a branch, a
+  // build cost 5% to 10% more (N = 32000, one and two threads).
   void add(std::uint32_t b, std::uint32_t e) {
     const bool filled = b < e;
     begin[count] = b, end[count] = e, count += filled;
