@@ -52,8 +52,13 @@ inline double to_unit32(std::uint32_t bits) {
 // 2^-32 below 1 in magnitude, exact in a double either way. The signed conversion vectorises to
 // one instruction where GCC 12 gives the unsigned one three (a signed conversion, a compare and
 // a masked add of 2^32): the white-noise pass ran 4% to 8% faster (N = 32000, one thread).
+// centred_steps32 is the same before its scaling, bits - 2^31, for a caller that folds the
+// exact 2^-32 into its own factor (WhiteNoiseHeating::amplitude_lsb_).
+inline double centred_steps32(std::uint32_t bits) {
+  return static_cast<double>(static_cast<std::int32_t>(bits ^ 0x80000000u));
+}
 inline double centred_unit32(std::uint32_t bits) {
-  return static_cast<double>(static_cast<std::int32_t>(bits ^ 0x80000000u)) * 0x1.0p-32;
+  return centred_steps32(bits) * 0x1.0p-32;
 }
 
 // A sequential generator on top of Philox, for serial algorithms (placement, DSMC, SDE walkers):

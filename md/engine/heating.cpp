@@ -5,7 +5,7 @@
 namespace granular::md {
 
 WhiteNoiseHeating::WhiteNoiseHeating(double xi, double dt, std::uint64_t seed)
-    : amplitude_(std::sqrt(12.0 * xi * xi * dt)), seed_(seed) {}
+    : amplitude_lsb_(std::sqrt(12.0 * xi * xi * dt) * 0x1.0p-32), seed_(seed) {}
 
 double WhiteNoiseHeating::finish(std::size_t n, const double* sums, std::array<double, 3>& mean) {
   const double inv_n = 1.0 / static_cast<double>(n);

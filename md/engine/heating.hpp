@@ -73,7 +73,12 @@ class WhiteNoiseHeating {
   // Returns the energy added; `mean` receives the mean velocity to remove.
   double finish(std::size_t n, const double* sums, std::array<double, 3>& mean);
 
-  double amplitude_;  // sqrt(12 xi^2 dt)
+  // The kick per step of the centred 32-bit word, sqrt(12 xi^2 dt) 2^-32: scaling by a power of
+  // two is exact, so amplitude_lsb_ centred_steps32(w) is sqrt(12 xi^2 dt) centred_unit32(w) to
+  // the bit, with one multiplication fewer per component. The pass keeps the two pipes that
+  // multiply busy: kick_block alone ran 5% faster without the books and 4% with them (N =
+  // 32000, one thread, best of five processes each); a whole step gains less than its noise.
+  double amplitude_lsb_;
   std::uint64_t seed_;
   std::uint64_t draws_ = 0;
 };
@@ -128,9 +133,9 @@ void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, st
             kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
       if constexpr (kHalfKick) ux += h * fx[i], uy += h * fy[i], uz += h * fz[i];
       partial[0][l] += ux * ux + uy * uy + uz * uz;
-      ux += amplitude_ * centred_unit32(kicks.word[0][l]);
-      uy += amplitude_ * centred_unit32(kicks.word[1][l]);
-      uz += amplitude_ * centred_unit32(kicks.word[2][l]);
+      ux += amplitude_lsb_ * centred_steps32(kicks.word[0][l]);
+      uy += amplitude_lsb_ * centred_steps32(kicks.word[1][l]);
+      uz += amplitude_lsb_ * centred_steps32(kicks.word[2][l]);
       partial[1][l] += ux;
       partial[2][l] += uy;
       partial[3][l] += uz;

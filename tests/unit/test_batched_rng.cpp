@@ -115,6 +115,27 @@ TEST(BatchedRng, CentredUniformIsTheUniformLessAHalf) {
   EXPECT_LT(centred_unit32(0xffffffffu), 0.5);
 }
 
+// The heating folds centred_unit32's 2^-32 into its amplitude (WhiteNoiseHeating::amplitude_lsb_)
+// and must still kick to the bit as a u centred_unit32(w) would: scaling by a power of two is
+// exact, so both products are the same real number, rounded once, whether or not the addition
+// is fused. Amplitudes sqrt(12 xi^2 dt) from xi = 1e-3 to 10 at dt = 5e-4 and velocities of
+// either sign and several scales.
+TEST(BatchedRng, KickWithTheScaleFoldedIntoTheAmplitudeKeepsItsBits) {
+  std::uint32_t w = 12345u;
+  for (const double xi : {1e-3, 0.1, 0.25, 0.6, 1.0, 3.7, 10.0}) {
+    const double a = std::sqrt(12.0 * xi * xi * 5e-4), a_lsb = a * 0x1.0p-32;
+    for (int k = 0; k < 20000; ++k) {
+      w = w * 1664525u + 1013904223u;
+      const double u = (static_cast<double>(w >> 8) - 8388608.0) * std::ldexp(1.0, k % 9 - 24);
+      const double scaled = centred_steps32(w ^ 0x5bd1e995u), unit = scaled * 0x1.0p-32;
+      ASSERT_EQ(centred_unit32(w ^ 0x5bd1e995u), unit);
+      ASSERT_EQ(std::fma(a_lsb, scaled, u), std::fma(a, unit, u)) << xi << " " << w;
+      volatile double p_lsb = a_lsb * scaled, p_unit = a * unit;  // rounded, then added
+      ASSERT_EQ(u + p_lsb, u + p_unit) << xi << " " << w;
+    }
+  }
+}
+
 TEST(BatchedRng, StreamsAreReproducibleAndDistinct) {
   BatchedRng a(9, Stream::kDsmcNoise), b(9, Stream::kDsmcNoise), c(9, Stream::kDsmcCollisions);
   int same_as_other_stream = 0;
