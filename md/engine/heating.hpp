@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "batched_rng.hpp"
+#include "heating_group.hpp"
 #include "particles.hpp"
 #include "reduction.hpp"
 
@@ -104,18 +105,9 @@ void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, st
   constexpr std::size_t kTotal = kSums<kBooks>;
   KickLanes kicks;
   std::array<std::int32_t, kKickLanes> tail_tags{};
-  alignas(64) std::array<std::array<double, kKickLanes>, kTotal> partial{};
-  // Raw restrict pointers: through the vectors' members the loop does not vectorise.
-  double* __restrict const vx = p.vx.data();
-  double* __restrict const vy = p.vy.data();
-  double* __restrict const vz = p.vz.data();
-  const double* __restrict const fx = p.fx.data();
-  const double* __restrict const fy = p.fy.data();
-  const double* __restrict const fz = p.fz.data();
-  float* __restrict const ffx = p.ffx.data();
-  float* __restrict const ffy = p.ffy.data();
-  float* __restrict const ffz = p.ffz.data();
-  [[maybe_unused]] const double half_h = 0.5 * h;
+  alignas(64) LanePartials<kTotal> partial{};
+  const HeatingStreams streams{p.vx.data(), p.vy.data(),  p.vz.data(),  p.fx.data(), p.fy.data(),
+                               p.fz.data(), p.ffx.data(), p.ffy.data(), p.ffz.data()};
   for (std::size_t first = begin; first < end; first += kKickLanes) {
     const std::size_t count = std::min(kKickLanes, end - first);
     const std::int32_t* tags = &p.tag[first];
@@ -124,29 +116,8 @@ void WhiteNoiseHeating::kick_block(Particles& p, std::int64_t step, double h, st
       tags = tail_tags.data();
     }
     kick_lanes(seed_, static_cast<std::uint64_t>(step), tags, kicks);
-#pragma omp simd
-    for (std::size_t l = 0; l < count; ++l) {
-      const std::size_t i = first + l;
-      double ux = vx[i], uy = vy[i], uz = vz[i];
-      if constexpr (kBooks)
-        partial[5][l] +=
-            kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
-      if constexpr (kHalfKick) ux += h * fx[i], uy += h * fy[i], uz += h * fz[i];
-      partial[0][l] += ux * ux + uy * uy + uz * uz;
-      ux += amplitude_lsb_ * centred_steps32(kicks.word[0][l]);
-      uy += amplitude_lsb_ * centred_steps32(kicks.word[1][l]);
-      uz += amplitude_lsb_ * centred_steps32(kicks.word[2][l]);
-      partial[1][l] += ux;
-      partial[2][l] += uy;
-      partial[3][l] += uz;
-      partial[4][l] += ux * ux + uy * uy + uz * uz;
-      if constexpr (kBooks) {
-        partial[6][l] +=
-            kick_power(ffx[i], ffy[i], ffz[i], ux, uy, uz, fx[i], fy[i], fz[i], half_h);
-        ffx[i] = 0.0f, ffy[i] = 0.0f, ffz[i] = 0.0f;  // read for the last time (Particles::ffx)
-      }
-      vx[i] = ux, vy[i] = uy, vz[i] = uz;
-    }
+    kick_group_in_widest_form<kHalfKick, kBooks>(streams, first, count, kicks, {h, amplitude_lsb_},
+                                                 partial);
   }
   for (std::size_t k = 0; k < kTotal; ++k)
     for (std::size_t l = 0; l < kKickLanes; ++l) acc[k] += partial[k][l];
