@@ -12,7 +12,7 @@
 // as with 32000. Where the build has AVX2 and FMA but not AVX-512 (kHeatingRunsAvx2Lanes;
 // AVX-512's 32 registers hold the eight lanes), the AVX2 form runs and the portable loop does
 // only a group's last count % 4 lanes: with the books the pass ran 15% faster, and a booked
-// step 2% to 4% (N = 32000, one thread).
+// step 1% to 6% against the full model's (N = 32000, one thread).
 #pragma once
 
 #include <array>
