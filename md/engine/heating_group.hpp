@@ -127,35 +127,27 @@ inline __m256d centred_steps(const std::uint32_t* words) {
 }  // namespace heating_avx2
 
 // kick_group over lanes [0, count) in steps of four; returns the lanes it did (count rounded
-// down to four), for the portable loop to finish.
+// down to four), for the portable loop to finish. The streams by value: through a reference
+// GCC reloads every pointer after each store.
 template <bool kHalfKick, bool kBooks, std::size_t kTotal>
-[[gnu::always_inline]] inline std::size_t kick_group_avx2(const HeatingStreams& s,
-                                                          std::size_t first, std::size_t count,
-                                                          const KickLanes& kicks, HeatingStep step,
+[[gnu::always_inline]] inline std::size_t kick_group_avx2(const HeatingStreams s, std::size_t first,
+                                                          std::size_t count, const KickLanes& kicks,
+                                                          HeatingStep step,
                                                           LanePartials<kTotal>& partial) {
   using namespace heating_avx2;
-  // Local restrict copies: through the struct every store would reload each pointer.
-  double* __restrict const vx = s.vx;
-  double* __restrict const vy = s.vy;
-  double* __restrict const vz = s.vz;
-  const double* __restrict const fx = s.fx;
-  const double* __restrict const fy = s.fy;
-  const double* __restrict const fz = s.fz;
-  float* __restrict const ffx = s.ffx;
-  float* __restrict const ffy = s.ffy;
-  float* __restrict const ffz = s.ffz;
   const __m256d h = _mm256_set1_pd(step.h), half_h = _mm256_set1_pd(0.5 * step.h);
   const __m256d amplitude = _mm256_set1_pd(step.amplitude_lsb);
   const std::size_t lanes = count / 4 * 4;
   for (std::size_t l = 0; l < lanes; l += 4) {
     const std::size_t i = first + l;
-    __m256d ux = _mm256_loadu_pd(vx + i), uy = _mm256_loadu_pd(vy + i);
-    __m256d uz = _mm256_loadu_pd(vz + i);
-    const Lanes3 f = {_mm256_loadu_pd(fx + i), _mm256_loadu_pd(fy + i), _mm256_loadu_pd(fz + i)};
+    __m256d ux = _mm256_loadu_pd(s.vx + i), uy = _mm256_loadu_pd(s.vy + i);
+    __m256d uz = _mm256_loadu_pd(s.vz + i);
+    const Lanes3 f = {_mm256_loadu_pd(s.fx + i), _mm256_loadu_pd(s.fy + i),
+                      _mm256_loadu_pd(s.fz + i)};
     Lanes3 ff{};
     if constexpr (kBooks) {
-      ff = {_mm256_cvtps_pd(_mm_loadu_ps(ffx + i)), _mm256_cvtps_pd(_mm_loadu_ps(ffy + i)),
-            _mm256_cvtps_pd(_mm_loadu_ps(ffz + i))};
+      ff = {_mm256_cvtps_pd(_mm_loadu_ps(s.ffx + i)), _mm256_cvtps_pd(_mm_loadu_ps(s.ffy + i)),
+            _mm256_cvtps_pd(_mm_loadu_ps(s.ffz + i))};
       add_into(&partial[5][l], kick_power(ff, ux, uy, uz, f, half_h));
     }
     if constexpr (kHalfKick) {
@@ -173,13 +165,13 @@ template <bool kHalfKick, bool kBooks, std::size_t kTotal>
     add_into(&partial[4][l], dot3(ux, ux, uy, uy, uz, uz));
     if constexpr (kBooks) {
       add_into(&partial[6][l], kick_power(ff, ux, uy, uz, f, half_h));
-      _mm_storeu_ps(ffx + i, _mm_setzero_ps());
-      _mm_storeu_ps(ffy + i, _mm_setzero_ps());
-      _mm_storeu_ps(ffz + i, _mm_setzero_ps());
+      _mm_storeu_ps(s.ffx + i, _mm_setzero_ps());
+      _mm_storeu_ps(s.ffy + i, _mm_setzero_ps());
+      _mm_storeu_ps(s.ffz + i, _mm_setzero_ps());
     }
-    _mm256_storeu_pd(vx + i, ux);
-    _mm256_storeu_pd(vy + i, uy);
-    _mm256_storeu_pd(vz + i, uz);
+    _mm256_storeu_pd(s.vx + i, ux);
+    _mm256_storeu_pd(s.vy + i, uy);
+    _mm256_storeu_pd(s.vz + i, uz);
   }
   return lanes;
 }
