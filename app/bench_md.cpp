@@ -17,6 +17,7 @@
 #include "bench_md_targets.hpp"
 #include "bench_support.hpp"
 #include "cli_helpers.hpp"
+#include "heating_group.hpp"
 #include "initial_state.hpp"
 #include "openmp_runtime.hpp"
 #include "simd_lanes.hpp"
@@ -211,8 +212,8 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   else
     fmt::print("list skin: {:g}\n", skin.first);
   fmt::print("OpenMP runtime: {}\n", md::openmp_runtime_name());
-  fmt::print("kernels: pair rows and list scan {}; random blocks {}\n", md::vector_kernels_form(),
-             random_blocks_engine());
+  fmt::print("kernels: pair rows and list scan {}; heating loop {}; random blocks {}\n",
+             md::vector_kernels_form(), md::heating_loop_form(), random_blocks_engine());
   table.print();
   table.write_csv(dir + "/md.csv");
   if (sweeps) {

@@ -12,6 +12,7 @@
 
 #include "ars_blocks.hpp"
 #include "atomic_file.hpp"
+#include "heating_group.hpp"
 #include "initial_state.hpp"
 #include "openmp_runtime.hpp"
 #include "simd_lanes.hpp"
@@ -342,6 +343,7 @@ void write_summary(const Simulation& sim, const scene::Scene& scene, const std::
   j["threads"] = threads;
   j["openmp_runtime"] = openmp_runtime_name();  // throughput depends on it (CMakeLists.txt)
   j["vector_kernels"] = {{"pair_rows", vector_kernels_form()},
+                         {"heating_loop", heating_loop_form()},
                          {"random_blocks", random_blocks_engine()}};
   if (choice) {
     nlohmann::json rates;  // each count's last window, atom-steps/s

@@ -9,10 +9,11 @@
 // it at eight lanes, two registers a stream, and with the books spills nine registers a step
 // to reload them: 59 loads and 32 stores per eight particles, where this form has 38 and 26.
 // The pass waits on those, not on memory: alone it ran as slowly with 2000 particles, in L2,
-// as with 32000. Where the build has AVX2 and FMA but not AVX-512 (kHeatingRunsAvx2Lanes;
-// AVX-512's 32 registers hold the eight lanes), the AVX2 form runs and the portable loop does
-// only a group's last count % 4 lanes: with the books the pass ran 15% faster, and a booked
-// step 1% to 6% against the full model's (N = 32000, one thread).
+// as with 32000. Where the build has AVX2 and FMA but not AVX-512 (kHeatingRunsAvx2Lanes),
+// the AVX2 form runs and the portable loop does only a group's last count % 4 lanes: with the
+// books the pass ran 15% faster, and a booked step 1% to 6% against the full model's (N =
+// 32000, one thread). An AVX-512 build keeps the portable loop, which GCC runs at eight lanes in
+// 32 registers, as it was timed there; the AVX2 form is built and tested there too.
 #pragma once
 
 #include <array>
@@ -26,6 +27,12 @@
 namespace granular::md {
 
 inline constexpr bool kHeatingRunsAvx2Lanes = GRANULAR_AVX2_KERNELS && !GRANULAR_AVX512_KERNELS;
+
+// The form the heating's loop runs in, for a run's summary and `bench md`, beside
+// vector_kernels_form: throughput depends on it.
+inline const char* heating_loop_form() {
+  return kHeatingRunsAvx2Lanes ? "AVX2, 4 lanes" : "compiler-vectorised";
+}
 
 // The streams that a heating pass reads and writes; the friction parts only with the books.
 struct HeatingStreams {

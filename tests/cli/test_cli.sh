@@ -105,6 +105,7 @@ expect_exit 0 "the embedded default scene runs" -- "$granular" run
 check "it writes a complete run to runs/default" grep -q '"status": "complete"' runs/default/summary.json
 check "and names the OpenMP runtime it ran on, one alone" grep -Eq '"openmp_runtime": "lib(g)?omp"' runs/default/summary.json
 check "and the vector kernels it ran" grep -Eq '"pair_rows": "(AVX-512, 8 lanes|AVX2, 4 lanes|portable)"' runs/default/summary.json
+check "and the heating loop's form" grep -Eq '"heating_loop": "(AVX2, 4 lanes|compiler-vectorised)"' runs/default/summary.json
 check "and prints the summary table" grep -q "final temperature T" out.txt
 
 # Reference: an uninterrupted run.
