@@ -12,8 +12,8 @@
 // as with 32000. Where the build has AVX2 and FMA but not AVX-512 (kHeatingRunsAvx2Lanes),
 // the AVX2 form runs and the portable loop does only a group's last count % 4 lanes: with the
 // books the pass ran 15% faster, and a booked step 1% to 6% against the full model's (N =
-// 32000, one thread). An AVX-512 build keeps the portable loop, which GCC runs at eight lanes in
-// 32 registers, as it was timed there; the AVX2 form is built and tested there too.
+// 32000, one thread). An AVX-512 build keeps the portable loop as it was timed there (GCC
+// vectorises it with 32 registers); the AVX2 form is built and tested there too.
 #pragma once
 
 #include <array>
