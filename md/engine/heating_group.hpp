@@ -110,6 +110,7 @@ struct Lanes3 {  // one 3-vector on four lanes
   __m256d x, y, z;
 };
 
+// a b + c d + e f as GCC contracts it in the portable loop (the header: why it must match).
 inline __m256d dot3(__m256d a, __m256d b, __m256d c, __m256d d, __m256d e, __m256d f) {
   return _mm256_fmadd_pd(e, f, _mm256_fmadd_pd(a, b, _mm256_mul_pd(c, d)));
 }
@@ -126,6 +127,7 @@ inline void add_into(double* partial, __m256d x) {
   _mm256_storeu_pd(partial, _mm256_add_pd(_mm256_loadu_pd(partial), x));
 }
 
+// centred_steps32 (rng.hpp) on four words.
 inline __m256d centred_steps(const std::uint32_t* words) {
   const __m128i w = _mm_load_si128(reinterpret_cast<const __m128i*>(words));
   return _mm256_cvtepi32_pd(_mm_xor_si128(w, _mm_set1_epi32(static_cast<int>(0x80000000u))));

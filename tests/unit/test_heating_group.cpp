@@ -98,8 +98,8 @@ TEST(HeatingGroup, Avx2FormKeepsThePortableBitsWithTheBooks) {
   expect_forms_agree</*kHalfKick=*/true, /*kBooks=*/true>();
 }
 
-// The portable loop itself, on one particle, against the rule written out: the half-kick, the
-// noise amplitude_lsb (w - 2^31), the sums, and the friction's power before and after, with the
+// The portable loop itself, on one group of particles, against the rule written out: the half-kick,
+// the noise amplitude_lsb (w - 2^31), the sums, and the friction's power before and after, with the
 // friction parts zeroed. Held to 1e-12 relative, since GCC may contract the written-out form
 // differently; the two forms above are held to the bit.
 TEST(HeatingGroup, PortableLoopIsTheRule) {
