@@ -7,8 +7,9 @@ enum ExitCode : int {
   kOk = 0,
   kValidationFailed = 1,  // `validate`: some law failed
   kBadInput = 2,          // usage, scene or input-file error: nothing was written
-  kNumerical = 3,         // the state could not be advanced (core overlap, NaN)
+  kNumerical = 3,         // the state could not be advanced (core overlap, NaN, an ODE solver)
   kIo = 4,                // a file could not be read or written
+  kOutOfMemory = 5,       // an allocation failed: a run's last checkpoint is intact
   kInterrupted = 130,     // SIGINT/SIGTERM: a checkpoint was written, resume with --resume
 };
 

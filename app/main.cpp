@@ -1,6 +1,7 @@
 // granular: one executable, one verb per model (README, "Command line").
 #include <cstdio>
 #include <map>
+#include <new>
 
 #include <fmt/format.h>
 
@@ -9,6 +10,7 @@
 #include "engine.hpp"
 #include "exit_codes.hpp"
 #include "scene.hpp"
+#include "temperature_solvers.hpp"
 
 int main(int argc, char** argv) {
   using namespace granular;
@@ -39,9 +41,17 @@ int main(int argc, char** argv) {
   } catch (const md::NumericalError& e) {
     fmt::print(stderr, "granular: numerical failure: {}\n", e.what());
     return app::kNumerical;
+  } catch (const kinetic::SolverFailure& e) {
+    fmt::print(stderr, "granular: numerical failure: {}\n", e.what());
+    return app::kNumerical;
   } catch (const io::IoError& e) {
     fmt::print(stderr, "granular: i/o error: {}\n", e.what());
     return app::kIo;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr,
+               "granular: out of memory: the job needs more than this process may allocate "
+               "(physical memory, or ulimit -v); a run's last checkpoint is intact\n");
+    return app::kOutOfMemory;
   }
   return app::kBadInput;
 }

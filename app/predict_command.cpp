@@ -112,11 +112,11 @@ Command add_predict_command(CLI::App& cli) {
         opt->xi.empty() ? std::vector<double>{} : parse_value_list(opt->xi, "--xi");
     const std::string dir =
         opt->out.empty() ? "runs/" + scene_stem(opt->scene) + "-predict" : opt->out;
-    prepare_output_directory(dir, "prediction.csv");
-
     std::vector<double> times;
     for (int i = 0; i < opt->points; ++i) times.push_back(s.run.time * i / (opt->points - 1.0));
+    // Solved before the directory is prepared: a solver's failure writes nothing.
     const auto T = solver->solve(model, T0, times);
+    prepare_output_directory(dir, "prediction.csv");
     std::string csv = "t,T\n";
     for (std::size_t i = 0; i < T.size(); ++i)
       csv += fmt::format("{:.10g},{:.12g}\n", times[i], T[i]);

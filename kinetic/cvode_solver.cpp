@@ -1,6 +1,8 @@
 // CVODE (SUNDIALS 6.4) adapter: BDF with a dense Newton solve, or Adams with fixed-point
 // iteration. Every SUNDIALS handle has a move-only owner and every return flag is checked.
 #include <cmath>
+#include <cstdlib>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -17,9 +19,12 @@ namespace granular::kinetic {
 namespace {
 
 void check(int flag, const char* call) {
-  if (flag < 0)
-    throw std::runtime_error(std::string("CVODE: ") + call + " failed with flag " +
-                             std::to_string(flag));
+  if (flag >= 0) return;
+  // CVODE returns the flag's name in memory of its own, to be freed.
+  const std::unique_ptr<char, decltype(&std::free)> flag_name(CVodeGetReturnFlagName(flag),
+                                                              &std::free);
+  throw SolverFailure(std::string("CVODE: ") + call + " failed with flag " + std::to_string(flag) +
+                      " (" + (flag_name ? flag_name.get() : "?") + ")");
 }
 
 template <class T, void (*Free)(T)>
@@ -87,10 +92,10 @@ class CvodeSolver final : public TemperatureSolver {
     check(SUNContext_Create(nullptr, &raw_context), "SUNContext_Create");
     Context context(raw_context);
     Vector y(N_VNew_Serial(1, context.get()));
-    if (!y.get()) throw std::runtime_error("CVODE: N_VNew_Serial failed");
+    if (!y.get()) throw SolverFailure("CVODE: N_VNew_Serial failed");
     NV_Ith_S(y.get(), 0) = T0;
     Memory cvode(CVodeCreate(bdf_ ? CV_BDF : CV_ADAMS, context.get()));
-    if (!cvode.get()) throw std::runtime_error("CVODE: CVodeCreate failed");
+    if (!cvode.get()) throw SolverFailure("CVODE: CVodeCreate failed");
     check(CVodeInit(cvode.get(), rhs, 0.0, y.get()), "CVodeInit");
     check(CVodeSStolerances(cvode.get(), rtol_, absolute_tolerance(model, T0, rtol_)),
           "CVodeSStolerances");
@@ -98,6 +103,15 @@ class CvodeSolver final : public TemperatureSolver {
     // The default limit of 500 steps per output interval is far too low for a decade-spanning
     // cooling curve at tight tolerance.
     check(CVodeSetMaxNumSteps(cvode.get(), 10'000'000), "CVodeSetMaxNumSteps");
+    // CVODE's own first step failed where the model's times are far from one (initial_step). A
+    // first step from those times can still be too long where T0 = 0, at whose T^{3/2} the
+    // error estimate is largest: CVODE's default of 7 failed error tests per step (and 10
+    // failed convergences), each cutting the step by at most ten, then cannot shrink it enough.
+    if (!times.empty())
+      check(CVodeSetInitStep(cvode.get(), initial_step(model, T0, times.back())),
+            "CVodeSetInitStep");
+    check(CVodeSetMaxErrTestFails(cvode.get(), 100), "CVodeSetMaxErrTestFails");
+    check(CVodeSetMaxConvFails(cvode.get(), 100), "CVodeSetMaxConvFails");
     Matrix matrix;
     LinearSolver linear;
     NonlinearSolver fixed_point;
@@ -105,13 +119,12 @@ class CvodeSolver final : public TemperatureSolver {
       matrix = Matrix(SUNDenseMatrix(1, 1, context.get()));
       linear = LinearSolver(SUNLinSol_Dense(y.get(), matrix.get(), context.get()));
       if (!matrix.get() || !linear.get())
-        throw std::runtime_error("CVODE: dense solver allocation failed");
+        throw SolverFailure("CVODE: dense solver allocation failed");
       check(CVodeSetLinearSolver(cvode.get(), linear.get(), matrix.get()), "CVodeSetLinearSolver");
       check(CVodeSetJacFn(cvode.get(), jacobian), "CVodeSetJacFn");
     } else {
       fixed_point = NonlinearSolver(SUNNonlinSol_FixedPoint(y.get(), 0, context.get()));
-      if (!fixed_point.get())
-        throw std::runtime_error("CVODE: fixed-point solver allocation failed");
+      if (!fixed_point.get()) throw SolverFailure("CVODE: fixed-point solver allocation failed");
       check(CVodeSetNonlinearSolver(cvode.get(), fixed_point.get()), "CVodeSetNonlinearSolver");
     }
     std::vector<double> out;

@@ -1,6 +1,7 @@
 // Boost.Odeint adapters (adaptive Dormand-Prince 5(4) and Rosenbrock 4), the closed form as a
 // solver, and the solver registry: a plain table of names and factories.
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <stdexcept>
 
@@ -17,16 +18,38 @@ namespace {
 namespace ode = boost::numeric::odeint;
 
 // Integrates `system` adaptively from t = 0 through each of the increasing `times`, reading T out
-// of the state with `value`; T is clipped at 0 (a solver's overshoot is never reported).
+// of the state with `value`; T is clipped at 0 (a solver's overshoot is never reported). The
+// loop is odeint's integrate_adaptive with its guards made explicit, since that loop neither
+// stops when a step no longer advances t nor sees a NaN (a NaN error estimate passes its
+// test): SolverFailure instead. The step carries over from one output time to the next.
 template <class Stepper, class System, class State, class Value>
-std::vector<double> integrate_over_times(Stepper stepper, System system, State y,
-                                         const std::vector<double>& times, Value value) {
+std::vector<double> integrate_over_times(const std::string& name, Stepper stepper, System system,
+                                         State y, const std::vector<double>& times, double dt,
+                                         Value value) {
+  constexpr long kMaxSteps = 10'000'000;  // CVODE's limit too (cvode_solver.cpp)
   std::vector<double> out;
   double t = 0;
+  long steps = 0;
+  auto fail = [&](const std::string& why) {
+    char at[32];
+    std::snprintf(at, sizeof at, "%.6g", t);
+    throw SolverFailure(name + ": " + why + " at t = " + at +
+                        " (the closed form is exact; a stiff case needs cvode-bdf or "
+                        "odeint-rosenbrock4)");
+  };
   for (double target : times) {
-    if (target > t) {
-      ode::integrate_adaptive(stepper, system, y, t, target, std::max(1e-12, 1e-6 * (target - t)));
-      t = target;
+    while (t < target) {
+      const bool clamped = dt >= target - t;
+      double trial = clamped ? target - t : dt;
+      if (stepper.try_step(system, y, t, trial) == ode::success) {
+        if (!std::isfinite(value(y))) fail("T is not finite");
+        if (clamped) t = target;  // exactly, whatever the rounding of t + (target - t)
+        dt = clamped ? std::max(dt, trial) : trial;
+      } else {
+        dt = trial;
+      }
+      if (!(dt > 0) || t + dt == t) fail("the step no longer advances t");
+      if (++steps > kMaxSteps) fail("more than 1e7 steps");
     }
     out.push_back(std::max(value(y), 0.0));
   }
@@ -44,7 +67,8 @@ class Dopri5Solver final : public TemperatureSolver {
     auto stepper = ode::make_controlled(absolute_tolerance(m, T0, rtol_), rtol_,
                                         ode::runge_kutta_dopri5<State>());
     auto rhs = [&m](const State& x, State& dx, double) { dx[0] = m.rhs(x[0]); };
-    return integrate_over_times(stepper, rhs, State{T0}, times,
+    return integrate_over_times(name(), stepper, rhs, State{T0}, times,
+                                initial_step(m, T0, times.empty() ? 0.0 : times.back()),
                                 [](const State& x) { return x[0]; });
   }
 
@@ -70,7 +94,9 @@ class Rosenbrock4Solver final : public TemperatureSolver {
                                  });
     auto stepper =
         ode::make_controlled(absolute_tolerance(m, T0, rtol_), rtol_, ode::rosenbrock4<double>());
-    return integrate_over_times(stepper, system, y, times, [](const Vector& x) { return x(0); });
+    return integrate_over_times(name(), stepper, system, y, times,
+                                initial_step(m, T0, times.empty() ? 0.0 : times.back()),
+                                [](const Vector& x) { return x(0); });
   }
 
  private:
@@ -111,6 +137,15 @@ double absolute_tolerance(const CoolingModel& m, double T0, double rtol) {
   const double Ts = m.steady_temperature();
   const double scale = std::max(T0, std::isfinite(Ts) ? Ts : 0.0);
   return rtol * 1e-30 * (scale > 0 ? scale : 1.0);
+}
+
+double initial_step(const CoolingModel& m, double T0, double span) {
+  double shortest = span > 0 ? span : 1.0;
+  const double rate = std::abs(m.rhs(T0));
+  if (T0 > 0 && rate > 0) shortest = std::min(shortest, T0 / rate);
+  const double relaxation = m.relaxation_time();
+  if (std::isfinite(relaxation) && relaxation > 0) shortest = std::min(shortest, relaxation);
+  return 1e-3 * shortest;
 }
 
 std::unique_ptr<TemperatureSolver> make_temperature_solver(std::string_view name, double rtol) {

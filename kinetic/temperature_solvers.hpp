@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -27,5 +28,19 @@ std::unique_ptr<TemperatureSolver> make_temperature_solver(std::string_view name
 std::vector<std::string> temperature_solver_names();
 
 double absolute_tolerance(const CoolingModel& model, double T0, double rtol);
+
+// A first trial step: a thousandth of the shortest of the span to integrate, the time in which
+// T0 changes by its own size (T0 / |dT/dt|) and the relaxation time at T_s. A fixed first step
+// had been 1e-7 where those times were 1e-299 (T0 = 1e-300, k = 1e300): the solvers then
+// stepped below the resolution of t and never finished.
+double initial_step(const CoolingModel& model, double T0, double span);
+
+// A solver that cannot go on: a step too short to advance t, more steps than the limit, a T
+// that is not finite, or a CVODE failure. A numerical failure (exit code 3), never a NaN in
+// the output or a crash.
+class SolverFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 }  // namespace granular::kinetic

@@ -34,6 +34,11 @@ check "the message names field, value and range" grep -q "\[heating\] xi = -0.3:
 check "nothing is created for a rejected scene" test ! -e bad_run
 expect_exit 2 "an unreadable scene is rejected" -- "$granular" run missing.toml -o missing_run
 check "nothing is created for an unreadable scene" test ! -e missing_run
+# More particles than the process may allocate (ulimit -v 1 GB; 2e8 particles need over 20 GB):
+# exit 5 with a message, not an abort.
+sed 's/^particles = .*/particles = 200000000/' scene.toml > huge.toml
+expect_exit 5 "running out of memory is a clear error" -- bash -c 'ulimit -v 1000000 && exec "$0" run huge.toml -o huge_run' "$granular"
+check "the message says out of memory" grep -q "granular: out of memory" err.txt
 mkdir foreign && echo keep > foreign/notes.txt
 expect_exit 4 "a foreign output directory is refused" -- "$granular" run scene.toml -o foreign
 check "the foreign directory is untouched" test "$(ls foreign)" = notes.txt
@@ -98,6 +103,11 @@ sed '/^\[heating\]/,/^xi/d' scene.toml > unheated.toml
 expect_exit 2 "--diffusion without heating is rejected" -- "$granular" predict unheated.toml --diffusion -o unpredicted
 check "the message names the field and what is allowed" grep -q "\[heating\] xi = 0, must be > 0" err.txt
 check "nothing is created for a rejected prediction" test ! -e unpredicted
+# An explicit solver on a stiffness of 1e201 (k = 1e300, T0 = 1e-300): a numerical failure
+# that names the solver and writes nothing, not NaN in prediction.csv.
+expect_exit 3 "a solver that cannot go on is a numerical failure" -- "$granular" predict scene.toml --k 1e300 --T0 1e-300 --solver odeint-dopri5 -o stiff_predicted
+check "the error names the solver" grep -q "numerical failure: odeint-dopri5" err.txt
+check "nothing is created for a failed prediction" test ! -e stiff_predicted
 
 # The README's first set-up command ends in `granular run` with no scene: the embedded default
 # scene, into runs/default.

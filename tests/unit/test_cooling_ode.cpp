@@ -173,3 +173,32 @@ TEST(Observables, LargestLogSlopeIsAboutTheDropOverE) {
     EXPECT_EQ(peak < 0.1, drop < 0.27) << "xi = " << xi << ": peak " << peak << ", |D| " << drop;
   }
 }
+
+// T -> 0 at a stiffness far beyond the cases above: T0 = 1e-300 heating to T_s = 1.6e-201 with
+// a relaxation time of 1e-199 (k = 1e300), output at t = 0.1 and 40, as `predict` asks for such
+// a scene. With a fixed first step of 1e-7, odeint-rosenbrock4 stepped below the resolution of
+// t and never returned, odeint-dopri5 returned NaN (a NaN error estimate passes odeint's test)
+// and CVODE's own first step failed with CV_CONV_FAILURE. Now the first step follows the
+// model's time scales (initial_step): the stiff solvers agree with the closed form (the bound
+// of AgreesWithTheClosedFormOnEveryCase), and the explicit one, which would need about 1e201
+// steps, stops at its 1e7 with a SolverFailure that names it (about a second).
+TEST(StiffestCase, StiffSolversFinishAndTheExplicitOneFailsCleanly) {
+  const CoolingModel m{0.0625, 1e300};
+  const double T0 = 1e-300, rtol = 1e-8;
+  const std::vector<double> times = {0.0, 0.1, 40.0};
+  const ClosedForm exact(m, T0);
+  for (const char* name : {"cvode-bdf", "odeint-rosenbrock4"}) {
+    const auto T = make_temperature_solver(name, rtol)->solve(m, T0, times);
+    ASSERT_EQ(T.size(), times.size());
+    for (std::size_t i = 0; i < T.size(); ++i)
+      EXPECT_NEAR(T[i] / exact.temperature(times[i]), 1.0, 200 * rtol + 1e-13)
+          << name << " t = " << times[i];
+  }
+  try {
+    make_temperature_solver("odeint-dopri5", rtol)->solve(m, T0, times);
+    FAIL() << "odeint-dopri5 returned";
+  } catch (const SolverFailure& e) {
+    EXPECT_NE(std::string(e.what()).find("odeint-dopri5: more than 1e7 steps"), std::string::npos)
+        << e.what();
+  }
+}
