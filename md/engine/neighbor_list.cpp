@@ -6,11 +6,23 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 #include <omp.h>
 
 namespace granular::md {
+
+void require_list_offsets_fit(std::size_t entries) {
+  constexpr std::size_t kMost = std::numeric_limits<std::uint32_t>::max();
+  if (entries > kMost)
+    throw std::invalid_argument("the neighbour list would hold " + std::to_string(entries) +
+                                " pairs, more than its 32-bit offsets address (" +
+                                std::to_string(kMost) +
+                                "): use fewer [system] particles, or a smaller R2 + [run] skin");
+}
 
 NeighborList::NeighborList(double interaction_range, double skin)
     : interaction_range_(interaction_range), skin_(skin), list_range_(interaction_range + skin) {}
@@ -323,6 +335,7 @@ void NeighborList::fill(const Particles& p, const Box& box) {
     for (std::size_t i = lo; i < hi; ++i)
       offset_[i + 1] += static_cast<std::uint32_t>(block_end[t]);
   }
+  require_list_offsets_fit(block_end[threads]);  // before a wrapped offset is read
   size_ = block_end[threads];
   last_block_ = used;
   divide_into_slabs(n, identity);

@@ -21,6 +21,12 @@
 
 namespace granular::md {
 
+// The list's offsets are 32-bit (half the bytes of size_t in a stream the force loop reads):
+// std::invalid_argument, naming the remedies, where a build would hold more entries than they
+// address (hundreds of millions of particles at phi = 0.40 and skin 0.15; the scene's particle
+// limit alone does not keep a large R2 + skin below it).
+void require_list_offsets_fit(std::size_t entries);
+
 class NeighborList {
  public:
   NeighborList(double interaction_range, double skin);

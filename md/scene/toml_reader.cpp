@@ -7,12 +7,21 @@
 
 namespace granular::scene {
 
+namespace {
+// A bound as written: whole numbers in full (particles up to 2147483647, not 2.14748e+09).
+std::string bound_text(double v) {
+  if (v == std::trunc(v) && std::abs(v) < 0x1p53) return fmt::format("{:.0f}", v);
+  return fmt::format("{:g}", v);
+}
+}  // namespace
+
 std::string Range::bounds() const {
   const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
   if (has_lo && has_hi)
-    return fmt::format(" in {}{:g}, {:g}{}", lo_open ? '(' : '[', lo, hi, hi_open ? ')' : ']');
-  if (has_lo) return fmt::format(" {} {:g}", lo_open ? ">" : ">=", lo);
-  if (has_hi) return fmt::format(" {} {:g}", hi_open ? "<" : "<=", hi);
+    return fmt::format(" in {}{}, {}{}", lo_open ? '(' : '[', bound_text(lo), bound_text(hi),
+                       hi_open ? ')' : ']');
+  if (has_lo) return fmt::format(" {} {}", lo_open ? ">" : ">=", bound_text(lo));
+  if (has_hi) return fmt::format(" {} {}", hi_open ? "<" : "<=", bound_text(hi));
   return "";
 }
 

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <random>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "md_fixtures.hpp"
@@ -185,5 +187,19 @@ TEST(Box, WrapStepIsTheBranchingForm) {
       EXPECT_GE(a, 0.0);
       EXPECT_LT(a, L);
     }
+  }
+}
+
+// The 32-bit offsets' limit (require_list_offsets_fit): a build of 2^32 pairs, 16 GiB of list,
+// cannot run here, so the check itself is held to its boundary and its message.
+TEST(NeighborList, MorePairsThanTheOffsetsAddressIsAClearError) {
+  EXPECT_NO_THROW(md::require_list_offsets_fit(4294967295u));
+  try {
+    md::require_list_offsets_fit(4294967296u);
+    FAIL() << "2^32 pairs accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("4294967296 pairs"), std::string::npos) << what;
+    EXPECT_NE(what.find("[system] particles"), std::string::npos) << what;
   }
 }
