@@ -107,9 +107,7 @@ class CvodeSolver final : public TemperatureSolver {
     // first step from those times can still be too long where T0 = 0, at whose T^{3/2} the
     // error estimate is largest: CVODE's default of 7 failed error tests per step (and 10
     // failed convergences), each cutting the step by at most ten, then cannot shrink it enough.
-    if (!times.empty())
-      check(CVodeSetInitStep(cvode.get(), initial_step(model, T0, times.back())),
-            "CVodeSetInitStep");
+    check(CVodeSetInitStep(cvode.get(), initial_step(model, T0, times)), "CVodeSetInitStep");
     check(CVodeSetMaxErrTestFails(cvode.get(), 100), "CVodeSetMaxErrTestFails");
     check(CVodeSetMaxConvFails(cvode.get(), 100), "CVodeSetMaxConvFails");
     Matrix matrix;

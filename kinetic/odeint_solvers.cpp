@@ -67,8 +67,7 @@ class Dopri5Solver final : public TemperatureSolver {
     auto stepper = ode::make_controlled(absolute_tolerance(m, T0, rtol_), rtol_,
                                         ode::runge_kutta_dopri5<State>());
     auto rhs = [&m](const State& x, State& dx, double) { dx[0] = m.rhs(x[0]); };
-    return integrate_over_times(name(), stepper, rhs, State{T0}, times,
-                                initial_step(m, T0, times.empty() ? 0.0 : times.back()),
+    return integrate_over_times(name(), stepper, rhs, State{T0}, times, initial_step(m, T0, times),
                                 [](const State& x) { return x[0]; });
   }
 
@@ -94,8 +93,7 @@ class Rosenbrock4Solver final : public TemperatureSolver {
                                  });
     auto stepper =
         ode::make_controlled(absolute_tolerance(m, T0, rtol_), rtol_, ode::rosenbrock4<double>());
-    return integrate_over_times(name(), stepper, system, y, times,
-                                initial_step(m, T0, times.empty() ? 0.0 : times.back()),
+    return integrate_over_times(name(), stepper, system, y, times, initial_step(m, T0, times),
                                 [](const Vector& x) { return x(0); });
   }
 
@@ -139,8 +137,8 @@ double absolute_tolerance(const CoolingModel& m, double T0, double rtol) {
   return rtol * 1e-30 * (scale > 0 ? scale : 1.0);
 }
 
-double initial_step(const CoolingModel& m, double T0, double span) {
-  double shortest = span > 0 ? span : 1.0;
+double initial_step(const CoolingModel& m, double T0, const std::vector<double>& times) {
+  double shortest = !times.empty() && times.back() > 0 ? times.back() : 1.0;
   const double rate = std::abs(m.rhs(T0));
   if (T0 > 0 && rate > 0) shortest = std::min(shortest, T0 / rate);
   const double relaxation = m.relaxation_time();

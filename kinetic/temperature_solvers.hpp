@@ -29,11 +29,12 @@ std::vector<std::string> temperature_solver_names();
 
 double absolute_tolerance(const CoolingModel& model, double T0, double rtol);
 
-// A first trial step: a thousandth of the shortest of the span to integrate, the time in which
-// T0 changes by its own size (T0 / |dT/dt|) and the relaxation time at T_s. A fixed first step
+// A first trial step: a thousandth of the shortest of the span to integrate (to the last of
+// `times`; 1 without any), the time in which T0 changes by its own size (T0 / |dT/dt|) and the
+// relaxation time at T_s. A fixed first step
 // had been 1e-7 where those times were 1e-299 (T0 = 1e-300, k = 1e300): the solvers then
 // stepped below the resolution of t and never finished.
-double initial_step(const CoolingModel& model, double T0, double span);
+double initial_step(const CoolingModel& model, double T0, const std::vector<double>& times);
 
 // A solver that cannot go on: a step too short to advance t, more steps than the limit, a T
 // that is not finite, or a CVODE failure. A numerical failure (exit code 3), never a NaN in

@@ -23,11 +23,15 @@ Range between(double lo, double hi, bool lo_open, bool hi_open) {
 
 // Particle indices and tags are 32-bit signed integers (the neighbour list's entries,
 // Particles::tag), in MD and DSMC alike.
-constexpr double kMaxParticles = 2147483647.0;
+Range particle_count() {
+  return between(2, 2147483647.0, false, false);
+}
 
 void read_system(TableReader& r, SystemSpec& s) {
-  auto n = r.integer("particles", between(2, kMaxParticles, false, false));
-  if (!n) r.fail("particles", "is required: the number of grains, an integer in [2, 2147483647]");
+  auto n = r.integer("particles", particle_count());
+  if (!n)
+    r.fail("particles",
+           "is required: the number of grains, an integer" + particle_count().bounds());
   s.particles = *n;
   auto phi = r.real("volume_fraction", between(0, kMaxVolumeFraction, true, true));
   if (!phi) r.fail("volume_fraction", "is required: phi = N (pi/6) R1^3 / L^3 in (0, 0.74)");
@@ -112,7 +116,7 @@ void read_observe(TableReader& r, ObserveSpec& o, const Scene& s, const std::str
 
 void read_dsmc(TableReader& r, DsmcSpec& d) {
   d.restitution = r.real("restitution", between(0, 1, false, false));
-  d.particles = r.integer("particles", between(2, kMaxParticles, false, false), d.particles);
+  d.particles = r.integer("particles", particle_count(), d.particles);
   d.dt = r.real("dt", between(0, 1, true, false), d.dt);
   d.sample_every = r.real("sample_every", positive(), d.sample_every);
   d.time = r.real("time", positive(), d.time);
