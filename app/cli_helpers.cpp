@@ -13,6 +13,16 @@ namespace granular::app {
 
 namespace fs = std::filesystem;
 
+kinetic::FrictionalPair frictional_pair(const scene::Scene& s, std::string_view remedy) {
+  const double mu = s.friction ? s.friction->mu : 0.0;
+  if (!kinetic::collisions_end(mu))
+    throw std::invalid_argument(fmt::format(
+        "[friction] mu = {:g}: the exact binary collision needs mu < 1 (at mu >= 1 a pair comes "
+        "to rest inside the shell and never separates, so there is no k or D); {}",
+        mu, remedy));
+  return {s.potential.V0, s.potential.R1, s.potential.R2, mu};
+}
+
 std::vector<double> parse_value_list(const std::string& text, const std::string& option) {
   auto number = [&](const std::string& s) {
     std::size_t used = 0;

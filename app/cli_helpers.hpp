@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "binary_collision.hpp"
@@ -17,10 +18,11 @@ std::vector<double> parse_value_list(const std::string& text, const std::string&
 scene::Scene scene_or_default(const std::string& path);
 std::string scene_stem(const std::string& path);
 
-// The scene's grains as the exact binary collision's pair (mu = 0 without [friction]).
-inline kinetic::FrictionalPair frictional_pair(const scene::Scene& s) {
-  return {s.potential.V0, s.potential.R1, s.potential.R2, s.friction ? s.friction->mu : 0.0};
-}
+// The scene's grains as the exact binary collision's pair (mu = 0 without [friction]). Where
+// their collisions never end (mu >= 1, kinetic::collisions_end) throws std::invalid_argument
+// naming [friction] mu, what is allowed, and `remedy`: before the caller writes anything, and
+// before it spends minutes in integrals whose pairs never leave the shell.
+kinetic::FrictionalPair frictional_pair(const scene::Scene& s, std::string_view remedy);
 
 // An output directory for derived results (prediction, DSMC, SDE, bench): created if absent;
 // accepted if empty or already holding `marker_file` from an earlier run of the same verb;

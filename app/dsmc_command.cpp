@@ -16,16 +16,27 @@
 namespace granular::app {
 namespace {
 
+// e from [dsmc] restitution, or else sqrt(1 - mu) (the paper's analogy mu <-> 1 - e^2), which
+// gives a restitution only for mu <= 1.
+double restitution_of(const scene::Scene& s) {
+  if (s.dsmc && s.dsmc->restitution) return *s.dsmc->restitution;
+  const double mu = s.friction ? s.friction->mu : 0.0;
+  if (mu > 1)
+    throw std::invalid_argument(fmt::format(
+        "[friction] mu = {:g}: the analogy e = sqrt(1 - mu) needs mu <= 1; set [dsmc] restitution "
+        "in [0, 1], or sweep it with --sweep-e",
+        mu));
+  return std::sqrt(1.0 - mu);
+}
+
 // The scene's physics as DSMC parameters: n and sigma from [system] and R1, xi from [heating],
-// e from [dsmc] restitution or else sqrt(1 - mu) (the paper's analogy mu <-> 1 - e^2).
+// e from restitution_of where the rule takes one.
 kinetic::DsmcParams params_of(const scene::Scene& s) {
   const scene::DsmcSpec spec = s.dsmc.value_or(scene::DsmcSpec{});
   kinetic::DsmcParams p;
   p.particles = spec.particles;
   p.density = s.number_density();
   p.sigma = s.potential.R1;
-  p.restitution =
-      spec.restitution.value_or(s.friction ? std::sqrt(1.0 - std::min(1.0, s.friction->mu)) : 1.0);
   p.xi = s.heating ? s.heating->xi : 0.0;
   p.heating = s.heating ? kinetic::DsmcHeating::kWhiteNoise : kinetic::DsmcHeating::kNone;
   p.kicks = {spec.uniform_kicks, spec.fixed_energy};
@@ -105,8 +116,11 @@ Command add_dsmc_command(CLI::App& cli) {
         opt->out.empty() ? "runs/" + scene_stem(opt->scene) + "-dsmc" : opt->out;
     if (opt->rule == "frictional") {
       if (!opt->sweep.empty()) throw std::invalid_argument("--sweep-e goes with --rule ihs");
+      const kinetic::FrictionalPair pair =
+          frictional_pair(s, "take --rule ihs with [dsmc] restitution");
+      p.restitution = restitution_of(s);  // for the summary's Sonine values at the analogy's e
       prepare_output_directory(dir, "summary.json");
-      const kinetic::CollisionMap map(frictional_pair(s));
+      const kinetic::CollisionMap map(pair);
       const double map_error = map.interpolation_error(200, 1);
       const auto r = kinetic::run_dsmc(p, map);
       write_run(dir, p, r);
@@ -127,6 +141,7 @@ Command add_dsmc_command(CLI::App& cli) {
       return kOk;
     }
     if (opt->sweep.empty()) {
+      p.restitution = restitution_of(s);
       prepare_output_directory(dir, "summary.json");
       const auto r = kinetic::run_dsmc(p, {p.restitution});
       write_run(dir, p, r);

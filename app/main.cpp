@@ -10,7 +10,7 @@
 #include "engine.hpp"
 #include "exit_codes.hpp"
 #include "scene.hpp"
-#include "temperature_solvers.hpp"
+#include "solver_failure.hpp"
 
 int main(int argc, char** argv) {
   using namespace granular;

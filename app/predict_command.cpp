@@ -48,7 +48,9 @@ CoolingConstant choose_k(const scene::Scene& s, std::optional<double> k, const s
     const double T_ref = T0 > 0 ? T0 : 1.0;
     return {
         mu > 0
-            ? kinetic::binary_cooling_constant(frictional_pair(s), s.number_density(), chi, T_ref)
+            ? kinetic::binary_cooling_constant(
+                  frictional_pair(s, "give k with --k or --k-from, or take --k-model heuristic"),
+                  s.number_density(), chi, T_ref)
             : 0.0,
         fmt::format(
             "exact binary frictional collision, Maxwellian average at T = {:g}, Carnahan-Starling "
@@ -107,6 +109,9 @@ Command add_predict_command(CLI::App& cli) {
     if (opt->diffusion && !(xi > 0))
       throw std::invalid_argument(
           fmt::format("--diffusion needs a steady state: [heating] xi = {:g}, must be > 0", xi));
+    const auto diffusion_pair = opt->diffusion ? std::optional(frictional_pair(
+                                                     s, "leave out --diffusion"))
+                                               : std::nullopt;
     const auto solver = kinetic::make_temperature_solver(opt->solver, opt->rtol);
     const std::vector<double> xis =
         opt->xi.empty() ? std::vector<double>{} : parse_value_list(opt->xi, "--xi");
@@ -131,8 +136,8 @@ Command add_predict_command(CLI::App& cli) {
     // D in the steady state (the validator's law diffusion_vs_binary: MD meets it within 1% at
     // phi = 0.02 and lies 10% to 17% above it at phi = 0.10).
     std::optional<double> D_s;
-    if (opt->diffusion) {
-      D_s = kinetic::binary_self_diffusion(frictional_pair(s), s.number_density(),
+    if (diffusion_pair) {
+      D_s = kinetic::binary_self_diffusion(*diffusion_pair, s.number_density(),
                                            kinetic::chi_carnahan_starling(s.system.volume_fraction),
                                            obs.steady_temperature);
       summary["D_s"] = *D_s;

@@ -10,6 +10,15 @@ struct FrictionalPair {
   double V0 = 10.0, R1 = 1.0, R2 = 1.1, mu = 0.1;  // m = 1
 };
 
+// Whether every collision of the pair ends. A head-on pair leaves the shell with
+// e^2 = (1 - mu)/(1 + mu); at mu >= 1 the friction at its turning point, mu |F^n|, holds the
+// repulsion |F^n|, so the pair comes to rest inside the shell and never separates: there is no
+// outcome, and no k or D. Below 1 a pair at rest anywhere in the shell feels a net outward
+// (1 - mu) |F^n|, so it always leaves.
+constexpr bool collisions_end(double mu) {
+  return mu >= 0 && mu < 1;
+}
+
 struct CollisionOutcome {
   double energy_lost = 0;           // Delta E = (m/4)(w^2 - w'^2), >= 0
   double exit_speed = 0;            // |g'|
@@ -21,7 +30,8 @@ struct CollisionOutcome {
 };
 
 // Relative speed w > 0 and impact parameter b in [0, R2); error-controlled GSL rk8pd with
-// relative tolerance `rtol`. Throws std::invalid_argument for w <= 0 or b outside [0, R2).
+// relative tolerance `rtol`. Throws std::invalid_argument for w <= 0, b outside [0, R2), or a
+// pair whose collisions do not end (collisions_end), and SolverFailure if the integrator fails.
 CollisionOutcome collide_exactly(const FrictionalPair& pair, double w, double b,
                                  double rtol = 1e-10);
 

@@ -10,6 +10,7 @@
 #include <gsl/gsl_roots.h>
 
 #include "gsl_handles.hpp"
+#include "solver_failure.hpp"
 
 namespace granular::kinetic {
 namespace {
@@ -25,7 +26,7 @@ double bracketed_root(F f, double lo, double hi, double tol) {
   if (!solver) throw std::bad_alloc();
   gsl_function fn{[](double x, void* p) { return (*static_cast<F*>(p))(x); }, &f};
   if (gsl_root_fsolver_set(solver.get(), &fn, lo, hi) != GSL_SUCCESS)
-    throw std::runtime_error("closed form: root not bracketed");
+    throw SolverFailure("closed form: root not bracketed");
   double x = 0.5 * (lo + hi);
   for (int it = 0; it < 200; ++it) {
     gsl_root_fsolver_iterate(solver.get());

@@ -3,12 +3,12 @@
 #pragma once
 
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "cooling_model.hpp"
+#include "solver_failure.hpp"
 
 namespace granular::kinetic {
 
@@ -35,13 +35,5 @@ double absolute_tolerance(const CoolingModel& model, double T0, double rtol);
 // had been 1e-7 where those times were 1e-299 (T0 = 1e-300, k = 1e300): the solvers then
 // stepped below the resolution of t and never finished.
 double initial_step(const CoolingModel& model, double T0, const std::vector<double>& times);
-
-// A solver that cannot go on: a step too short to advance t, more steps than the limit, a T
-// that is not finite, or a CVODE failure. A numerical failure (exit code 3), never a NaN in
-// the output or a crash.
-class SolverFailure : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 }  // namespace granular::kinetic

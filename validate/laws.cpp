@@ -184,6 +184,19 @@ void run_in_parallel(const std::vector<std::function<void()>>& jobs) {
     if (e) std::rethrow_exception(e);
 }
 
+// Whether the exact collision's k and D are compared with the ensemble: kinetic theory holds
+// (phi <= kKineticTheoryPhiMax) and its collisions end (mu < 1). Where only the second fails the
+// report says why those laws are missing.
+bool exact_collision_applies(const Ensemble& e, std::vector<LawResult>& out) {
+  if (e.phi() > kKineticTheoryPhiMax) return false;
+  if (kinetic::collisions_end(e.mu())) return true;
+  out.push_back({"exact_binary_collision", e.label, NAN, NAN, NAN, 0.0, 0.0, Verdict::kInfo,
+                 fmt::format("not judged: at mu = {:g} >= 1 a pair comes to rest inside the shell "
+                             "and never separates, so the exact collision gives no k or D",
+                             e.mu())});
+  return false;
+}
+
 }  // namespace
 
 std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
@@ -200,12 +213,12 @@ std::vector<LawResult> check_laws(const std::vector<Ensemble>& ensembles,
   BinaryCoolingConstants binary_k;
   std::vector<std::function<void()>> jobs;
   for (const Ensemble& e : ensembles)
-    if (!e.heated() && e.mu() > 0 && e.phi() <= kKineticTheoryPhiMax) binary_k[&e] = 0;
+    if (!e.heated() && e.mu() > 0 && exact_collision_applies(e, out)) binary_k[&e] = 0;
   for (auto& [e, k] : binary_k)
     jobs.push_back(
         [e, &k] { k = binary_cooling_constant_at(*e, cooling_fit_mid_temperature(*e)); });
   for (Heated& h : heated) {
-    if (h.e->phi() > kKineticTheoryPhiMax) continue;
+    if (!exact_collision_applies(*h.e, out)) continue;
     if (h.s.has_msd) jobs.push_back([&h] { h.D_binary = binary_self_diffusion_at(*h.e, h.s.T); });
     if (h.e->mu() > 0)
       jobs.push_back([&h] { h.k_binary = binary_cooling_constant_at(*h.e, h.s.T); });

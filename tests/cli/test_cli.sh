@@ -108,6 +108,20 @@ check "nothing is created for a rejected prediction" test ! -e unpredicted
 expect_exit 3 "a solver that cannot go on is a numerical failure" -- "$granular" predict scene.toml --k 1e300 --T0 1e-300 --solver odeint-dopri5 -o stiff_predicted
 check "the error names the solver" grep -q "numerical failure: odeint-dopri5" err.txt
 check "nothing is created for a failed prediction" test ! -e stiff_predicted
+# At mu >= 1 a pair stops inside the shell for good: the exact collision has no outcome, and
+# predict, dsmc --rule frictional and the analogy e = sqrt(1 - mu) refuse it at once, naming the
+# field and a way on (predict had integrated for minutes). MD itself runs such a scene.
+sed 's/^mu = 0.1/mu = 1.5/' scene.toml > sticky.toml
+expect_exit 2 "the exact collision's k at mu = 1.5 is refused" -- timeout 20 "$granular" predict sticky.toml -o sticky_predicted
+check "the message names the field, the value and what is allowed" grep -q "\[friction\] mu = 1.5: the exact binary collision needs mu < 1" err.txt
+check "nothing is created for the refused prediction" test ! -e sticky_predicted
+expect_exit 0 "the heuristic k takes mu = 1.5" -- "$granular" predict sticky.toml --k-model heuristic -o sticky_heuristic
+expect_exit 2 "so does --diffusion refuse it" -- timeout 20 "$granular" predict sticky.toml --k-model heuristic --diffusion -o sticky_diffusion
+check "nothing is created for the refused diffusion" test ! -e sticky_diffusion
+expect_exit 2 "the frictional DSMC refuses mu = 1.5" -- timeout 20 "$granular" dsmc sticky.toml --rule frictional -o sticky_dsmc
+expect_exit 2 "and the analogy e = sqrt(1 - mu) too" -- "$granular" dsmc sticky.toml -o sticky_dsmc
+check "naming [dsmc] restitution as the way on" grep -q "needs mu <= 1; set \[dsmc\] restitution" err.txt
+check "nothing is created for the refused DSMC" test ! -e sticky_dsmc
 
 # The README's first set-up command ends in `granular run` with no scene: the embedded default
 # scene, into runs/default.

@@ -95,6 +95,35 @@ TEST(BinaryCollision, HeadOnRestitutionIsExact) {
     }
 }
 
+// Up to mu -> 1 every collision ends: a pair at rest in the shell feels (1 - mu)|F^n| outward.
+// Near the bound the head-on law still holds (e^2 = 0.0050 at mu = 0.99) and oblique pairs leave
+// too. At mu >= 1 the head-on pair stops at its turning point for good, so the call is refused
+// rather than left to integrate a pair that never leaves (it had run for minutes inside k's
+// integrals at mu = 1.5).
+TEST(BinaryCollision, CollisionsEndOnlyBelowMuOne) {
+  for (double mu : {0.9, 0.99}) {
+    FrictionalPair p;
+    p.mu = mu;
+    for (double w : {0.5, 2.0}) {
+      const auto head_on = collide_exactly(p, w, 0.0);
+      EXPECT_NEAR(head_on.exit_speed * head_on.exit_speed / (w * w), (1 - mu) / (1 + mu), 1e-6)
+          << "mu = " << mu << ", w = " << w;
+      for (double b : {0.3, 0.8, 1.05}) {
+        const auto o = collide_exactly(p, w, b);
+        EXPECT_GT(o.energy_lost, 0.0) << mu << " " << w << " " << b;
+        EXPECT_LT(o.energy_lost, 0.25 * w * w) << mu << " " << w << " " << b;  // it leaves moving
+      }
+    }
+  }
+  EXPECT_TRUE(collisions_end(0.0) && collisions_end(0.999));
+  for (double mu : {1.0, 1.5, -0.1}) {
+    EXPECT_FALSE(collisions_end(mu)) << mu;
+    FrictionalPair p;
+    p.mu = mu;
+    EXPECT_THROW(collide_exactly(p, 2.0, 0.0), std::invalid_argument) << mu;
+  }
+}
+
 // Friction always removes energy, and grazing collisions (b -> R2) fade smoothly to zero loss.
 TEST(BinaryCollision, FrictionRemovesEnergyAndGrazingIsSmooth) {
   FrictionalPair p;

@@ -159,3 +159,34 @@ TEST(Laws, EnergyBalanceIsNotJudgedWithoutTheFrictionWork) {
   EXPECT_NEAR(balances[1]->measured, 0.01, 1e-12);
   EXPECT_NO_THROW(law(results, "haff_cooling_exponent"));  // the cooling laws still ran
 }
+
+// At mu >= 1 the exact collision has no outcome (a pair stops inside the shell for good): the
+// validator must say so and go on with the other laws, not compute k and D from it (kinetic
+// refuses, and before that refusal the integrals had run for minutes). The same ensembles at
+// mu = 0.1 are compared with it, so the difference is the gate and not the data.
+TEST(Laws, TheExactCollisionIsNotJudgedWhereItsCollisionsNeverEnd) {
+  const double xi = 0.4, k = 0.26;
+  auto haff = [k](double t) { return std::pow(1 + 0.5 * k * t, -2.0); };
+  const kinetic::ClosedForm ode({xi * xi, k}, 1.0);
+  auto heated = [&](double t) { return ode.temperature(t); };
+  for (double mu : {0.1, 1.5}) {
+    std::vector<RunData> runs{run(1, 0, haff), run(2, 0, haff), run(1, xi, heated),
+                              run(2, xi, heated)};
+    for (RunData& r : runs) r.scene.friction->mu = mu;
+    LawOptions options;
+    options.run_dsmc = false;
+    const auto results = check_laws(group_by_scene(runs), options);
+    int info = 0, binary = 0;
+    for (const LawResult& l : results) {
+      if (l.law == "exact_binary_collision") {
+        ++info;
+        EXPECT_EQ(l.verdict, Verdict::kInfo);
+        EXPECT_NE(l.note.find("never separates"), std::string::npos) << l.note;
+      }
+      if (l.law == "cooling_constant_vs_binary") ++binary;
+    }
+    EXPECT_EQ(info, mu < 1 ? 0 : 2) << "one row for each ensemble, cooling and heated";
+    EXPECT_EQ(binary, mu < 1 ? 1 : 0);
+    EXPECT_NO_THROW(law(results, "steady_temperature_vs_ode")) << "the other laws still run";
+  }
+}
