@@ -47,11 +47,10 @@ CoolingConstant choose_k(const scene::Scene& s, std::optional<double> k, const s
     // k(T) from the exact binary collision varies ~3% per decade of T: evaluate it at T0.
     const double T_ref = T0 > 0 ? T0 : 1.0;
     return {
-        mu > 0
-            ? kinetic::binary_cooling_constant(
-                  frictional_pair(s, "give k with --k or --k-from, or take --k-model heuristic"),
-                  s.number_density(), chi, T_ref)
-            : 0.0,
+        mu > 0 ? kinetic::binary_cooling_constant(
+                     frictional_pair(s, "give k with --k or --k-from, or take --k-model heuristic"),
+                     s.number_density(), chi, T_ref)
+               : 0.0,
         fmt::format(
             "exact binary frictional collision, Maxwellian average at T = {:g}, Carnahan-Starling "
             "chi({:g}) = {:.6g} with sigma = R1, n = {:.6g}",
@@ -109,9 +108,8 @@ Command add_predict_command(CLI::App& cli) {
     if (opt->diffusion && !(xi > 0))
       throw std::invalid_argument(
           fmt::format("--diffusion needs a steady state: [heating] xi = {:g}, must be > 0", xi));
-    const auto diffusion_pair = opt->diffusion ? std::optional(frictional_pair(
-                                                     s, "leave out --diffusion"))
-                                               : std::nullopt;
+    const auto diffusion_pair =
+        opt->diffusion ? std::optional(frictional_pair(s, "leave out --diffusion")) : std::nullopt;
     const auto solver = kinetic::make_temperature_solver(opt->solver, opt->rtol);
     const std::vector<double> xis =
         opt->xi.empty() ? std::vector<double>{} : parse_value_list(opt->xi, "--xi");

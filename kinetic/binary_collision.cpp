@@ -70,9 +70,10 @@ CollisionOutcome collide_exactly(const FrictionalPair& pair, double w, double b,
     throw std::invalid_argument("binary collision needs w > 0 and 0 <= b < R2; got w = " +
                                 std::to_string(w) + ", b = " + std::to_string(b));
   if (!collisions_end(pair.mu))
-    throw std::invalid_argument("binary collision needs 0 <= mu < 1 (at mu >= 1 a pair stops "
-                                "inside the shell and never separates); got mu = " +
-                                std::to_string(pair.mu));
+    throw std::invalid_argument(
+        "binary collision needs 0 <= mu < 1 (at mu >= 1 a pair stops "
+        "inside the shell and never separates); got mu = " +
+        std::to_string(pair.mu));
   report_gsl_errors_as_status();
   Motion motion{pair, 1e-3 * w};
   gsl_odeiv2_system system{relative_motion, nullptr, 4, &motion};
@@ -92,9 +93,9 @@ CollisionOutcome collide_exactly(const FrictionalPair& pair, double w, double b,
     if (k > 1'000'000) throw SolverFailure("binary collision: no exit after 1e6 output steps");
     if (const int status = gsl_odeiv2_driver_apply(driver.get(), &t, k * dt_out, s);
         status != GSL_SUCCESS)
-      throw SolverFailure("binary collision: the integrator failed at w = " +
-                               std::to_string(w) + ", b = " + std::to_string(b) + " (GSL status " +
-                               std::to_string(status) + ", t = " + std::to_string(t) + ")");
+      throw SolverFailure("binary collision: the integrator failed at w = " + std::to_string(w) +
+                          ", b = " + std::to_string(b) + " (GSL status " + std::to_string(status) +
+                          ", t = " + std::to_string(t) + ")");
     const double r = norm(s[0], s[1]);
     out.closest_approach = std::min(out.closest_approach, r);
     if (r >= pair.R2 && s[0] * s[2] + s[1] * s[3] > 0) break;  // outside and receding: done
