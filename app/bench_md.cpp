@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include <fmt/format.h>
 
@@ -13,30 +14,21 @@
 #include "ars_blocks.hpp"
 #include "bench_accuracy.hpp"
 #include "bench_md_ceiling.hpp"
+#include "bench_md_memory.hpp"
 #include "bench_md_runs.hpp"
 #include "bench_md_targets.hpp"
 #include "bench_support.hpp"
 #include "cli_helpers.hpp"
 #include "heating_group.hpp"
 #include "initial_state.hpp"
+#include "memory_budget.hpp"
 #include "openmp_runtime.hpp"
+#include "scene.hpp"
 #include "simd_lanes.hpp"
+#include "simulation.hpp"
 
 namespace granular::app {
 namespace {
-
-// Peak RSS of a child process that holds one engine of n particles (full model with its books,
-// the most it holds; phi = 0.40).
-double child_bytes_per_particle(std::size_t n) {
-  const std::string cmd =
-      fmt::format("/proc/{}/exe bench md-memory --particles {} 2>/dev/null", getpid(), n);
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return NAN;
-  double bytes = NAN;
-  if (std::fscanf(pipe, "%lf", &bytes) != 1) bytes = NAN;
-  pclose(pipe);
-  return bytes / static_cast<double>(n);
-}
 
 int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
              const std::string& dir) {
@@ -237,13 +229,19 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   run_cost_table.print();
   run_cost_table.write_csv(dir + "/md_run_cost.csv");
   const double n_max = sizes.back();
-  const double bytes = child_bytes_per_particle(static_cast<std::size_t>(n_max));
+  const double engine_bytes = child_bytes_per_particle(static_cast<std::size_t>(n_max), false);
+  const double run_bytes = child_bytes_per_particle(static_cast<std::size_t>(n_max), true);
   fmt::print(
-      "peak memory at N = {:.0f} (full model with books, phi = 0.40, own process): {:.0f} "
-      "bytes/particle\n",
-      n_max, bytes);
-  if (n_max >= 350000)  // the N; a small engine's peak is mostly the process's own
-    targets.add(fmt::format("peak bytes per particle (N = {:g})", n_max), 200, false, bytes);
+      "peak memory at N = {:.0f}, phi = 0.40, each in its own process: one engine (full model "
+      "with books, from the lattice, skin 0.15) {:.0f} bytes/particle; a run of the paper's "
+      "heated scene (relaxed, every observable, a checkpoint and a frame) {:.0f}\n",
+      n_max, engine_bytes, run_bytes);
+  if (n_max >= 350000) {  // the N; a small engine's peak is mostly the process's own
+    targets.add(fmt::format("peak bytes per particle, one engine (N = {:g})", n_max), 200, false,
+                engine_bytes);
+    targets.add(fmt::format("peak bytes per particle, a run (N = {:g})", n_max), 200, false,
+                run_bytes);
+  }
   targets.print_and_write(dir + "/md_targets.csv");
   fmt::print(
       "(atom_steps_per_s: the median over {} rounds, in each of which every configuration ran "
@@ -260,16 +258,6 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
 
 // Only the production engine lives in this process: the lattice is built in place (no melt engine
 // beside it), then stepped, so the peak is what a run of n particles holds.
-int bench_md_memory(std::size_t n) {
-  const md::Box box(std::cbrt(static_cast<double>(n) * M_PI / 6.0 / 0.40));
-  md::Particles start = md::fcc_lattice(n, box, 1);
-  md::assign_equal_speeds(start, 1.0, 1);
-  md::Engine engine(std::move(start), box, model_physics(Model::kFullBooked));
-  engine.run_steps(50);
-  fmt::print("{:.0f}\n", peak_rss_bytes());
-  return 0;
-}
-
 // The divergent core: the smallest head-on relative speed w_max at which one velocity-Verlet
 // step carries a pair inside R1 (head-on is the worst case), for each dt. In a Maxwellian gas the
 // normal relative speed at collision has P(g_n > w) = exp(-w^2 / (4T)) (flux-weighted, reduced
@@ -337,10 +325,14 @@ void add_md_benchmarks(CLI::App& bench, std::function<void(std::function<int()>)
       return bench_md(counts, *repeats, chosen, *out);
     });
   });
-  auto* memory = bench.add_subcommand("md-memory", "peak RSS of one engine (used by bench md)");
+  auto* memory = bench.add_subcommand(
+      "md-memory", "peak RSS of one engine, or with --run of a whole run (used by bench md)");
   auto n = std::make_shared<std::size_t>(350000);
+  auto run = std::make_shared<bool>(false);
   memory->add_option("--particles", *n, "particles");
-  memory->callback([=] { set([=] { return bench_md_memory(*n); }); });
+  memory->add_flag("--run", *run,
+                   "a run of the paper's heated scene, cut short, in a temporary directory");
+  memory->callback([=] { set([=] { return *run ? bench_run_memory(*n) : bench_md_memory(*n); }); });
   add_md_solo_command(bench, set);
   auto* core = bench.add_subcommand(
       "core", "the divergent core: the temperature up to which each dt is safe");

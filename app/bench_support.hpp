@@ -27,7 +27,6 @@ void prepare_bench_directory(const std::string& dir);
 
 double median(std::vector<double> v);
 double seconds_of(const std::function<void()>& work);
-double peak_rss_bytes();  // the process's peak resident set (getrusage)
 
 // Particle numbers for a benchmark's `option` ("4000,32000"): whole numbers from
 // kFewestBenchParticles to 1e8; throws std::invalid_argument naming the option and the value.

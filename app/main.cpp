@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "engine.hpp"
 #include "exit_codes.hpp"
+#include "memory_budget.hpp"
 #include "scene.hpp"
 #include "solver_failure.hpp"
 
@@ -47,6 +48,9 @@ int main(int argc, char** argv) {
   } catch (const io::IoError& e) {
     fmt::print(stderr, "granular: i/o error: {}\n", e.what());
     return app::kIo;
+  } catch (const md::InsufficientMemory& e) {
+    fmt::print(stderr, "granular: out of memory: {}; nothing was written\n", e.what());
+    return app::kOutOfMemory;
   } catch (const std::bad_alloc&) {
     fmt::print(stderr,
                "granular: out of memory: the job needs more than this process may allocate "

@@ -14,6 +14,7 @@
 #include "cli_helpers.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
+#include "memory_budget.hpp"
 #include "run_directory.hpp"
 #include "scene.hpp"
 #include "simulation.hpp"
@@ -73,6 +74,10 @@ void print_summary_table(const md::Simulation& sim, const md::RunOutcome& outcom
              sim.relax_wall_seconds());
   fmt::print("{:<28}{:.3g}\n", "atom-steps per second",
              n * static_cast<double>(outcome.steps) / std::max(outcome.wall_seconds, 1e-9));
+  const double peak = md::peak_resident_bytes();
+  // Per particle where the process's own few MB are a small part of it.
+  fmt::print("{:<28}{:.3g} MB{}\n", "peak memory", peak / 1e6,
+             n >= 1e5 ? fmt::format(" ({:.0f} bytes a particle)", peak / n) : "");
 }
 
 }  // namespace
@@ -116,14 +121,16 @@ Command add_run_command(CLI::App& cli) {
             "granular run {}/scene.toml -o {}",
             dir, dir, dir));
       s = scene::load_scene(dir + "/scene.toml");
+      md::require_memory_for(s, md::memory_available());
     } else {
       s = opt->scene.empty() ? scene::parse_scene(scene::default_scene_toml(), "<default scene>")
                              : scene::load_scene(opt->scene);
       dir = !opt->out.empty()    ? opt->out
             : opt->scene.empty() ? "runs/default"
                                  : "runs/" + std::filesystem::path(opt->scene).stem().string();
-      // A configuration to start from is read before the run directory is touched: bad input
-      // loses nothing.
+      // Whether the run fits, and a configuration to start from, are settled before the run
+      // directory is touched: bad input loses nothing.
+      md::require_memory_for(s, md::memory_available());
       if (s.init.from) start = md::read_start_configuration(s);
       switch (md::prepare_run_directory(dir, scene::to_toml(s))) {
         case md::RunDirectoryState::kComplete:

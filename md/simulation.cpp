@@ -14,6 +14,7 @@
 #include "atomic_file.hpp"
 #include "heating_group.hpp"
 #include "initial_state.hpp"
+#include "memory_budget.hpp"
 #include "openmp_runtime.hpp"
 #include "simd_lanes.hpp"
 #include "xyz.hpp"
@@ -85,8 +86,11 @@ Simulation::Simulation(const scene::Scene& scene, std::string run_dir,
 }
 
 void Simulation::finish_relaxation() {
-  engine_ = std::make_unique<Engine>(relaxed_state(engine_->particles()), engine_->box(),
-                                     physics_of(scene_));
+  // The relaxation's engine goes before the production engine comes: side by side, the two had
+  // set the run's peak memory (298 bytes a particle at N = 350000 against 184 for one engine).
+  const Box box = engine_->box();
+  Particles relaxed = relaxed_state(Engine::release_particles(std::move(engine_)));
+  engine_ = std::make_unique<Engine>(std::move(relaxed), box, physics_of(scene_));
   relaxing_ = false;
   observers_ = make_observers(scene_, *engine_, run_dir_);
   for (auto& o : observers_) o->observe(*engine_);
@@ -100,41 +104,42 @@ void Simulation::write_outputs() const {
 }
 
 void Simulation::write_checkpoint() const {
-  std::ostringstream out;
-  out.write(kCheckpointMagic, sizeof kCheckpointMagic);
-  write_pod(out, static_cast<std::int64_t>(relaxing_));
-  Engine::Saved saved = engine_->save();
-  write_pod(out, saved.step);
-  write_pod(out, saved.heating_work_total);
-  write_pod(out, saved.friction_work_total);
-  write_pod(out, saved.pending_friction_work);
-  write_pod(out, saved.random_draws);
-  write_pod(out, relax_wall_seconds_);
-  write_pod(out, production_wall_seconds_);
-  Particles& p = saved.particles;
-  write_pod(out, static_cast<std::uint64_t>(p.size()));
-  for (auto* a : p.real_arrays()) write_doubles(out, *a);
-  for (auto* a : p.image_arrays()) {
-    std::vector<double> as_real(a->begin(), a->end());
-    write_doubles(out, as_real);
-  }
-  std::vector<double> tags(p.tag.begin(), p.tag.end());
-  write_doubles(out, tags);
-  write_doubles(out, saved.list_x);
-  write_doubles(out, saved.list_y);
-  write_doubles(out, saved.list_z);
-  write_pod(out, saved.list_skin);
-  write_pod(out, saved.list_first_step);
-  for (const auto& o : observers_) o->save(out);
   // Outputs first, then the checkpoint: both describe the same step once the rename lands.
   write_outputs();
-  io::write_file_atomically(run_dir_ + "/checkpoint.bin", out.str());
+  // Streamed to the file from the engine's own arrays: a copy of the state and the file built in
+  // memory (twice, by ostringstream::str) had added about 370 bytes a particle to the run's peak.
+  io::write_file_atomically(run_dir_ + "/checkpoint.bin", [this](std::ostream& out) {
+    out.write(kCheckpointMagic, sizeof kCheckpointMagic);
+    write_pod(out, static_cast<std::int64_t>(relaxing_));
+    const Engine::Counters c = engine_->counters();
+    write_pod(out, c.step);
+    write_pod(out, c.heating_work_total);
+    write_pod(out, c.friction_work_total);
+    write_pod(out, c.pending_friction_work);
+    write_pod(out, c.random_draws);
+    write_pod(out, relax_wall_seconds_);
+    write_pod(out, production_wall_seconds_);
+    const Particles& p = engine_->particles();
+    write_pod(out, static_cast<std::uint64_t>(p.size()));
+    for (auto* a : p.real_arrays()) write_doubles(out, *a);
+    for (auto* a : p.image_arrays()) write_doubles(out, std::vector<double>(a->begin(), a->end()));
+    write_doubles(out, std::vector<double>(p.tag.begin(), p.tag.end()));
+    const NeighborList& list = engine_->neighbor_list();
+    write_doubles(out, list.reference_x());
+    write_doubles(out, list.reference_y());
+    write_doubles(out, list.reference_z());
+    write_pod(out, c.list_skin);
+    write_pod(out, c.list_first_step);
+    for (const auto& o : observers_) o->save(out);
+  });
 }
 
 Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   Simulation sim(ResumeTag{}, scene, std::move(run_dir));
   const std::string path = sim.run_dir_ + "/checkpoint.bin";
-  std::istringstream in(io::read_file(path));
+  // Read as a stream: the whole file in memory, twice, had been 256 bytes a particle.
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw io::IoError(fmt::format("cannot read '{}'", path));
   char magic[8];
   in.read(magic, 8);
   const bool granular = in && std::equal(magic, magic + 7, kCheckpointMagic);
@@ -148,11 +153,11 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   if (magic[7] >= '5') read_pod(in, relaxing);
   sim.relaxing_ = relaxing != 0;
   Engine::Saved saved;
-  read_pod(in, saved.step);
-  read_pod(in, saved.heating_work_total);
-  read_pod(in, saved.friction_work_total);
-  read_pod(in, saved.pending_friction_work);
-  read_pod(in, saved.random_draws);
+  read_pod(in, saved.counters.step);
+  read_pod(in, saved.counters.heating_work_total);
+  read_pod(in, saved.counters.friction_work_total);
+  read_pod(in, saved.counters.pending_friction_work);
+  read_pod(in, saved.counters.random_draws);
   read_pod(in, sim.relax_wall_seconds_);
   read_pod(in, sim.production_wall_seconds_);
   Particles& p = saved.particles;
@@ -173,8 +178,8 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   read_doubles(in, saved.list_x);
   read_doubles(in, saved.list_y);
   read_doubles(in, saved.list_z);
-  read_pod(in, saved.list_skin);
-  read_pod(in, saved.list_first_step);
+  read_pod(in, saved.counters.list_skin);
+  read_pod(in, saved.counters.list_first_step);
   const Box box(scene.box_length());
   if (sim.relaxing_) {  // no observers yet: they start from the relaxed state
     sim.engine_ = Engine::restore(std::move(saved), box, relaxation_physics(physics_of(scene)));
@@ -358,6 +363,8 @@ void write_summary(const Simulation& sim, const scene::Scene& scene, const std::
   j["neighbor_list_builds"] = e.neighbor_list().builds();
   j["neighbor_list_skin"] = {{"adaptive", e.physics().adaptive_skin},
                              {"last", e.neighbor_list().skin()}};
+  // The process's peak: a resumed run's is that of the process that finished it.
+  j["peak_memory_bytes"] = peak_resident_bytes();
   j["relax_wall_seconds"] = sim.relax_wall_seconds();
   j["wall_seconds"] = outcome.wall_seconds;
   j["atom_steps_per_second"] =

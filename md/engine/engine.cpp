@@ -73,29 +73,21 @@ Engine::Engine(NoSetup, Particles particles, Box box, Physics physics)
     particles_.enable_friction_forces();
 }
 
-Engine::Saved Engine::save() const {
-  return {particles_,
-          step_,
-          heating_work_,
-          friction_work_,
-          pending_friction_work_,
-          random_draws(),
-          list_.reference_x(),
-          list_.reference_y(),
-          list_.reference_z(),
-          list_.skin(),
-          list_first_step_};
+Engine::Counters Engine::counters() const {
+  return {step_,          heating_work_, friction_work_,  pending_friction_work_,
+          random_draws(), list_.skin(),  list_first_step_};
 }
 
 std::unique_ptr<Engine> Engine::restore(Saved saved, Box box, Physics physics) {
   std::unique_ptr<Engine> e(new Engine(NoSetup{}, std::move(saved.particles), box, physics));
-  e->step_ = saved.step;
-  e->heating_work_ = saved.heating_work_total;
-  e->friction_work_ = saved.friction_work_total;
-  e->pending_friction_work_ = saved.pending_friction_work;
-  if (e->heating_) e->heating_->set_draws(saved.random_draws);
-  e->list_.set_skin(saved.list_skin);
-  e->list_first_step_ = saved.list_first_step;
+  const Counters& c = saved.counters;
+  e->step_ = c.step;
+  e->heating_work_ = c.heating_work_total;
+  e->friction_work_ = c.friction_work_total;
+  e->pending_friction_work_ = c.pending_friction_work;
+  if (e->heating_) e->heating_->set_draws(c.random_draws);
+  e->list_.set_skin(c.list_skin);
+  e->list_first_step_ = c.list_first_step;
   e->list_.restore(e->particles_, box, std::move(saved.list_x), std::move(saved.list_y),
                    std::move(saved.list_z));
   if (physics.adaptive_skin) e->list_census_ = census_of(e->list_, box, physics.shell.R2);

@@ -116,21 +116,32 @@ class Engine {
   void set_paired_steps(PairedSteps pairing) { pairing_ = pairing; }
   std::int64_t paired_steps() const { return paired_steps_; }  // so far, of the swept steps
 
-  // A saved engine: `particles` carry their forces, and the list is rebuilt from its reference
-  // positions, so that stepping on is bitwise identical to never having stopped.
-  struct Saved {
-    Particles particles;
+  // A saved engine: its counters, its particles (which carry their forces) and the list's
+  // reference positions, from which the list is rebuilt, so that stepping on is bitwise
+  // identical to never having stopped. A checkpoint writes them from the engine itself
+  // (counters(), particles(), neighbor_list()): a copy of them had been 112 bytes a particle on
+  // top of the run's peak.
+  struct Counters {
     std::int64_t step = 0;
     double heating_work_total = 0;
     double friction_work_total = 0;
     double pending_friction_work = 0;  // of the next step's first half-kick, booked ahead
     std::uint64_t random_draws = 0;
-    std::vector<double> list_x, list_y, list_z;
     double list_skin = 0;
     std::int64_t list_first_step = 0;  // the first step whose forces the list computed
   };
-  Saved save() const;
+  struct Saved {
+    Counters counters;
+    Particles particles;
+    std::vector<double> list_x, list_y, list_z;
+  };
+  Counters counters() const;
   static std::unique_ptr<Engine> restore(Saved saved, Box box, Physics physics);
+  // The particles, taken out of an engine that is done, so that the next engine can be built
+  // after this one's list and buffers are gone rather than beside them.
+  static Particles release_particles(std::unique_ptr<Engine> engine) {
+    return std::move(engine->particles_);
+  }
 
  private:
   Particles particles_;

@@ -59,6 +59,11 @@ struct Particles {
     return {&ffx, &ffy, &ffz};
   }
   std::vector<std::vector<std::int32_t>*> image_arrays() { return {&ix, &iy, &iz}; }
+  // The same, to read (a checkpoint writes them from the engine's own).
+  std::vector<const std::vector<double>*> real_arrays() const {
+    return {&x, &y, &z, &vx, &vy, &vz, &fx, &fy, &fz};
+  }
+  std::vector<const std::vector<std::int32_t>*> image_arrays() const { return {&ix, &iy, &iz}; }
 };
 
 // The work rate that the friction's books sum (Engine::book_friction_work): the friction part ff

@@ -1,7 +1,9 @@
 #include "xyz.hpp"
 
 #include <cmath>
+#include <iterator>
 #include <numeric>
+#include <ostream>
 #include <sstream>
 #include <vector>
 
@@ -11,26 +13,36 @@
 
 namespace granular::io {
 
-std::string format_xyz(const md::Particles& p, const md::Box& box, double time, bool unwrapped) {
+void write_xyz(std::ostream& out, const md::Particles& p, const md::Box& box, double time,
+               bool unwrapped) {
   std::vector<std::size_t> by_tag(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) by_tag[static_cast<std::size_t>(p.tag[i])] = i;
-  std::string out = fmt::format(
-      "{}\nLattice=\"{} 0 0 0 {} 0 0 0 {}\" Properties=species:S:1:pos:R:3:velo:R:3 "
-      "Time={} pbc=\"T T T\"\n",
-      p.size(), box.L, box.L, box.L, time);
+  fmt::memory_buffer text;
+  fmt::format_to(std::back_inserter(text),
+                 "{}\nLattice=\"{} 0 0 0 {} 0 0 0 {}\" Properties=species:S:1:pos:R:3:velo:R:3 "
+                 "Time={} pbc=\"T T T\"\n",
+                 p.size(), box.L, box.L, box.L, time);
   // The engine wraps positions at its list builds only (between them they may lie up to half
   // the skin outside [0, L)): the wrapped output wraps a copy.
   auto wrapped = [&box](double c) {
     box.wrap(c);
     return c;
   };
+  // Passed on in pieces of about 64 KB: the whole frame as one string had been about 110 bytes a
+  // particle on top of the run's peak.
+  auto pass_on = [&] {
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    text.clear();
+  };
   for (std::size_t i : by_tag) {
     const double x = unwrapped ? p.x[i] + p.ix[i] * box.L : wrapped(p.x[i]);
     const double y = unwrapped ? p.y[i] + p.iy[i] * box.L : wrapped(p.y[i]);
     const double z = unwrapped ? p.z[i] + p.iz[i] * box.L : wrapped(p.z[i]);
-    out += fmt::format("G {} {} {} {} {} {}\n", x, y, z, p.vx[i], p.vy[i], p.vz[i]);
+    fmt::format_to(std::back_inserter(text), "G {} {} {} {} {} {}\n", x, y, z, p.vx[i], p.vy[i],
+                   p.vz[i]);
+    if (text.size() > (1 << 16)) pass_on();
   }
-  return out;
+  pass_on();
 }
 
 md::Particles parse_xyz(const std::string& text, const std::string& origin, const md::Box& box,

@@ -3,6 +3,7 @@
 // Properties=species:S:1:pos:R:3:velo:R:3 (unwrapped positions are written when asked).
 #pragma once
 
+#include <iosfwd>
 #include <string>
 
 #include "../engine/box.hpp"
@@ -10,8 +11,10 @@
 
 namespace granular::io {
 
-// Particles in tag order; `unwrapped` writes x + ix L instead of the wrapped x.
-std::string format_xyz(const md::Particles& p, const md::Box& box, double time, bool unwrapped);
+// Writes a frame of the particles in tag order; `unwrapped` writes x + ix L instead of the
+// wrapped x.
+void write_xyz(std::ostream& out, const md::Particles& p, const md::Box& box, double time,
+               bool unwrapped);
 
 // Reads a frame; throws IoError naming the line on malformed input, and if the box or N do not
 // match what the scene asks for.

@@ -204,8 +204,9 @@ class TrajectoryObserver final : public Observer {
   const char* name() const override { return "trajectory"; }
   void observe(const Engine& e) override {
     std::filesystem::create_directories(dir_ + "/frames");
-    io::write_file_atomically(fmt::format("{}/frames/frame_{:010d}.xyz", dir_, e.step_count()),
-                              io::format_xyz(e.particles(), e.box(), e.time(), true));
+    io::write_file_atomically(
+        fmt::format("{}/frames/frame_{:010d}.xyz", dir_, e.step_count()),
+        [&e](std::ostream& out) { io::write_xyz(out, e.particles(), e.box(), e.time(), true); });
   }
   void write(const std::string&) const override {}
   void save(std::ostream&) const override {}

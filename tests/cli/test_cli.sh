@@ -35,10 +35,16 @@ check "nothing is created for a rejected scene" test ! -e bad_run
 expect_exit 2 "an unreadable scene is rejected" -- "$granular" run missing.toml -o missing_run
 check "nothing is created for an unreadable scene" test ! -e missing_run
 # More particles than the process may allocate (ulimit -v 1 GB; 2e8 particles need over 20 GB):
-# exit 5 with a message, not an abort.
+# refused before anything is written, with exit 5 and what the run needs, not started to be
+# killed by the kernel later. An allocation that fails all the same (DSMC's 2e9 molecules) is
+# exit 5 as well, not an abort.
 sed 's/^particles = .*/particles = 200000000/' scene.toml > huge.toml
-expect_exit 5 "running out of memory is a clear error" -- bash -c 'ulimit -v 1000000 && exec "$0" run huge.toml -o huge_run' "$granular"
-check "the message says out of memory" grep -q "granular: out of memory" err.txt
+expect_exit 5 "a run too large to fit is refused" -- bash -c 'ulimit -v 1000000 && exec "$0" run huge.toml -o huge_run' "$granular"
+check "the message names the field, the value and what it needs" grep -q "granular: out of memory: \[system\] particles = 200000000: the run needs at least" err.txt
+check "nothing is created for a run that cannot fit" test ! -e huge_run
+printf '[dsmc]\nparticles = 2000000000\n' | cat scene.toml - > huge_dsmc.toml
+expect_exit 5 "an allocation that fails is a clear error" -- bash -c 'ulimit -v 1000000 && exec "$0" dsmc huge_dsmc.toml -o huge_dsmc' "$granular"
+check "the message says out of memory" grep -q "granular: out of memory: the job needs more" err.txt
 mkdir foreign && echo keep > foreign/notes.txt
 expect_exit 4 "a foreign output directory is refused" -- "$granular" run scene.toml -o foreign
 check "the foreign directory is untouched" test "$(ls foreign)" = notes.txt
@@ -131,6 +137,37 @@ check "and names the OpenMP runtime it ran on, one alone" grep -Eq '"openmp_runt
 check "and the vector kernels it ran" grep -Eq '"pair_rows": "(AVX-512, 8 lanes|AVX2, 4 lanes|portable)"' runs/default/summary.json
 check "and the heating loop's form" grep -Eq '"heating_loop": "(AVX2, 4 lanes|compiler-vectorised)"' runs/default/summary.json
 check "and prints the summary table" grep -q "final temperature T" out.txt
+
+# The paper's N with every observable, a checkpoint and frames: the run's peak memory (its
+# summary's, from getrusage) stays within 300 bytes a particle. One engine, the observers' MSD
+# origins and the process hold about 240 at phi 0.10 (README, "Peak memory"); a second copy of
+# the particle arrays (88 bytes a particle), as the relaxation's engine beside the production
+# one and the checkpoint built in memory had each added, would pass it (the two had made 726).
+cat > paper_n.toml <<'TOML'
+version = 1
+[system]
+particles = 350000
+volume_fraction = 0.10
+[friction]
+mu = 0.1
+[heating]
+xi = 0.4
+[init]
+relax_time = 0.05
+[run]
+time = 0.1
+checkpoint_every = 0.05
+[observe]
+thermo_every = 0.05
+sonine_every = 0.05
+msd_every = 0.05
+vdf = { from = 0.05, every = 0.05, bins = 50 }
+tagged = { count = 5, every = 0.05 }
+trajectory = { every = 0.05 }
+TOML
+expect_exit 0 "a run of the paper's N with every observable completes" -- "$granular" run paper_n.toml -o paper_n --threads 2
+check "its peak memory is within 300 bytes a particle" awk -F': ' '/"peak_memory_bytes"/ { peak = $2 + 0 } END { print "peak bytes a particle: " peak / 350000; exit !(peak > 0 && peak / 350000 <= 300) }' paper_n/summary.json
+check "and the table prints it" grep -q "peak memory .* bytes a particle" out.txt
 
 # Reference: an uninterrupted run.
 expect_exit 0 "the reference run completes" -- "$granular" run scene.toml -o straight --threads 2
