@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 
 #include <fmt/format.h>
 
@@ -21,11 +20,8 @@
 #include "cli_helpers.hpp"
 #include "heating_group.hpp"
 #include "initial_state.hpp"
-#include "memory_budget.hpp"
 #include "openmp_runtime.hpp"
-#include "scene.hpp"
 #include "simd_lanes.hpp"
-#include "simulation.hpp"
 
 namespace granular::app {
 namespace {
@@ -256,8 +252,6 @@ int bench_md(std::vector<double> sizes, int repeats, const BenchSkin& skin,
   return 0;
 }
 
-// Only the production engine lives in this process: the lattice is built in place (no melt engine
-// beside it), then stepped, so the peak is what a run of n particles holds.
 // The divergent core: the smallest head-on relative speed w_max at which one velocity-Verlet
 // step carries a pair inside R1 (head-on is the worst case), for each dt. In a Maxwellian gas the
 // normal relative speed at collision has P(g_n > w) = exp(-w^2 / (4T)) (flux-weighted, reduced

@@ -67,6 +67,8 @@ trajectory = {{ every = 0.5 }}
   return 0;
 }
 
+// Only the production engine lives in this process: the lattice is built in place (no melt engine
+// beside it), then stepped, so the peak is what one engine of n particles holds.
 int bench_md_memory(std::size_t n) {
   const md::Box box(std::cbrt(static_cast<double>(n) * M_PI / 6.0 / 0.40));
   md::Particles start = md::fcc_lattice(n, box, 1);

@@ -14,7 +14,7 @@ namespace granular::app {
 namespace fs = std::filesystem;
 
 kinetic::FrictionalPair frictional_pair(const scene::Scene& s, std::string_view remedy) {
-  const double mu = s.friction ? s.friction->mu : 0.0;
+  const double mu = s.mu();
   if (!kinetic::collisions_end(mu))
     throw std::invalid_argument(fmt::format(
         "[friction] mu = {:g}: the exact binary collision needs mu < 1 (at mu >= 1 a pair comes "

@@ -20,7 +20,7 @@ namespace {
 // gives a restitution only for mu <= 1.
 double restitution_of(const scene::Scene& s) {
   if (s.dsmc && s.dsmc->restitution) return *s.dsmc->restitution;
-  const double mu = s.friction ? s.friction->mu : 0.0;
+  const double mu = s.mu();
   if (mu > 1)
     throw std::invalid_argument(fmt::format(
         "[friction] mu = {:g}: the analogy e = sqrt(1 - mu) needs mu <= 1; set [dsmc] restitution "

@@ -41,7 +41,7 @@ CoolingConstant choose_k(const scene::Scene& s, std::optional<double> k, const s
                 "fitted to {}/thermo.csv: T^-1/2 linear in t over {} rows, k = {:.5g} +- {:.2g}",
                 k_from, fit.points, fit.k, fit.k_error)};
   }
-  const double mu = s.friction ? s.friction->mu : 0.0;
+  const double mu = s.mu();
   const double chi = kinetic::chi_carnahan_starling(s.system.volume_fraction);
   if (model == "binary") {
     // k(T) from the exact binary collision varies ~3% per decade of T: evaluate it at T0.

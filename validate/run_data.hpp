@@ -18,7 +18,7 @@ struct RunData {
   bool complete = false;
 
   double xi() const { return scene.heating ? scene.heating->xi : 0.0; }
-  double mu() const { return scene.friction ? scene.friction->mu : 0.0; }
+  double mu() const { return scene.mu(); }
   double phi() const { return scene.system.volume_fraction; }
 };
 

@@ -105,7 +105,8 @@ struct Scene {
   ObserveSpec observe;
   std::optional<DsmcSpec> dsmc;
 
-  double box_length() const;  // L from N and phi
+  double box_length() const;                                   // L from N and phi
+  double mu() const { return friction ? friction->mu : 0.0; }  // 0 without [friction]
   double number_density() const {
     return static_cast<double>(system.particles) / (box_length() * box_length() * box_length());
   }
