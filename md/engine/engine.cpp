@@ -49,8 +49,7 @@ std::unique_ptr<PairForce> make_pair_force(const Physics& physics) {
 Engine::Engine(Particles particles, Box box, Physics physics, std::int64_t first_step)
     : Engine(NoSetup{}, std::move(particles), box, physics) {
   step_ = first_step;
-  rebuild_list(step_);
-  zero_forces(particles_, 0, particles_.size());
+  rebuild_list(step_);  // which returns the forces zero
   compute_forces();
   if (particles_.has_friction_forces()) {
     pending_friction_work_ = next_kick_friction_work();

@@ -56,17 +56,22 @@ void NeighborList::bin(const Particles& p, const Box& box) {
   auto cell_index = [per_side, inv_width](double c) {
     return std::min(per_side - 1, static_cast<int>(c * inv_width));
   };
-  std::uint32_t* __restrict cell_of = grid_.cell_of.data();
+  std::int32_t* __restrict cell_of = grid_.cell_of.data();
 #pragma omp parallel for schedule(static) if (n >= kParallelPassFrom)
   for (std::size_t i = 0; i < n; ++i)
-    cell_of[i] = static_cast<std::uint32_t>(
-        (cell_index(p.z[i]) * per_side + cell_index(p.y[i])) * per_side + cell_index(p.x[i]));
-  for (std::size_t i = 0; i < n; ++i) ++grid_.start[cell_of[i] + 1];
-  for (std::size_t c = 0; c < cells; ++c) grid_.start[c + 1] += grid_.start[c];
+    cell_of[i] =
+        (cell_index(p.z[i]) * per_side + cell_index(p.y[i])) * per_side + cell_index(p.x[i]);
+  std::uint32_t* start = grid_.start.data();
+  for (std::size_t i = 0; i < n; ++i) ++start[cell_of[i] + 1];
+  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
   grid_.order.resize(n);
   grid_.order_is_identity = false;
-  std::vector<std::uint32_t> cursor(grid_.start.begin(), grid_.start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) grid_.order[cursor[grid_.cell_of[i]]++] = i;
+  // The counting sort's cursors are the starts themselves, each advanced to its cell's end and
+  // then shifted back by one cell (a copy of them had been 3.4 bytes a particle of the peak).
+  for (std::size_t i = 0; i < n; ++i)
+    grid_.order[start[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t c = cells; c > 0; --c) start[c] = start[c - 1];
+  start[0] = 0;
 }
 
 void NeighborList::rebuild(Particles& p, const Box& box) {
@@ -88,18 +93,18 @@ void NeighborList::rebuild(Particles& p, const Box& box) {
     iz[i] += box.wrap_step(z[i]);
   }
   bin(p, box);
-  p.permute(grid_.order);  // counting sort by cell: now particle k lives in cell order
-  // cell_of follows the particles to their slots, gathered in place in the order's memory (a
-  // loop over the cells' ranges had cost as much, 0.29 ms of a build at phi = 0.10, N = 32000,
-  // one thread: there are 2.7 cells a particle, and each range's length is a branch). The
-  // order is then the identity, which the fill is told instead of reading, and the old cells'
-  // memory goes back before it: the fill is the peak.
-  std::uint32_t* __restrict order = grid_.order.data();
-  const std::uint32_t* __restrict cell_of = grid_.cell_of.data();
+  // The counting sort by cell: now particle k lives in cell order. The forces, computed anew
+  // after a build, come back zero; the cells' memory is the images' and tags' scratch, and the
+  // cells are then written from the starts (as fast as gathering them, 0.29 ms of a build at
+  // phi = 0.10, N = 32000, one thread). The order is then the identity, which the fill is told
+  // instead of reading; its memory is kept for the next build.
+  p.reorder_discarding_forces(grid_.order, grid_.cell_of);
+  const std::uint32_t* start = grid_.start.data();
+  std::int32_t* __restrict cell_of = grid_.cell_of.data();
+  const auto cells = static_cast<std::int32_t>(grid_.start.size() - 1);
 #pragma omp parallel for schedule(static) if (n >= kParallelPassFrom)
-  for (std::size_t k = 0; k < n; ++k) order[k] = cell_of[order[k]];
-  grid_.cell_of.swap(grid_.order);
-  grid_.order = {};
+  for (std::int32_t c = 0; c < cells; ++c)
+    for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) cell_of[k] = c;
   grid_.order_is_identity = true;
   fill(p, box);
 }
@@ -216,7 +221,7 @@ std::size_t NeighborList::sampled_need(const RangeScanInputs& in, std::size_t lo
   std::vector<std::int32_t> scratch;
   std::size_t found = 0, sampled = 0;
   for (std::size_t i = lo; i < hi; i += kStride, ++sampled) {
-    find_candidate_runs(grid_.cell_of[i], in.order_is_identity, state);
+    find_candidate_runs(static_cast<std::uint32_t>(grid_.cell_of[i]), in.order_is_identity, state);
     if (scratch.size() < state.runs.candidates + 8) scratch.resize(state.runs.candidates + 8);
     found += scan_runs(in, i, state.runs, scratch.data());
   }
@@ -292,7 +297,7 @@ void NeighborList::fill(const Particles& p, const Box& box) {
     std::vector<std::int32_t>& spill = overflow[t];
     ScanState state;
     for (std::size_t i = lo; i < hi; ++i) {
-      find_candidate_runs(grid_.cell_of[i], identity, state);
+      find_candidate_runs(static_cast<std::uint32_t>(grid_.cell_of[i]), identity, state);
       const std::size_t most = state.runs.candidates + 8;  // the scan writes up to 8 beyond
       if (done + most > room) {
         // The rest of the block goes to a buffer of its own, the part so far with it.

@@ -31,7 +31,8 @@ class NeighborList {
  public:
   NeighborList(double interaction_range, double skin);
 
-  // Sorts p by cell and builds the list from the current positions.
+  // Sorts p by cell and builds the list from the current positions. The forces and friction
+  // parts, which a build makes stale, come back zero (Particles::reorder_discarding_forces).
   void rebuild(Particles& p, const Box& box);
   // Builds from the current order without sorting (used when restoring a saved list).
   void build_in_place(const Particles& p, const Box& box);
@@ -74,9 +75,10 @@ class NeighborList {
     int per_side = 1;
     double inv_width = 0.0;
     std::vector<std::uint32_t> start;  // prefix offsets into `order`, per_side^3 + 1 entries
-    std::vector<std::uint32_t> order;  // particles sorted by cell (empty after a re-sort:)
+    std::vector<std::uint32_t> order;  // particles sorted by cell (unused after a re-sort:)
     bool order_is_identity = false;    // particle k sits at position k
-    std::vector<std::uint32_t> cell_of;
+    // Each particle's cell; int32 like the images and tags, whose reordering uses its memory.
+    std::vector<std::int32_t> cell_of;
   };
   void bin(const Particles& p, const Box& box);
   void fill(const Particles& p, const Box& box);  // compressed rows, one scan per thread

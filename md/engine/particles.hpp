@@ -43,6 +43,13 @@ struct Particles {
 
   // Reorders every array so that new slot k holds old particle order[k].
   void permute(const std::vector<std::uint32_t>& order);
+  // The same for a list build, which computes the forces anew: positions, velocities, images and
+  // tags are reordered, and the forces and friction parts come back zero. The gathers' scratch
+  // is the forces' memory and `int_scratch` (size() entries, whose contents are lost), so that a
+  // build holds no array beyond the state: scratch arrays of each element type had added 16
+  // bytes a particle to a run's peak.
+  void reorder_discarding_forces(const std::vector<std::uint32_t>& order,
+                                 std::vector<std::int32_t>& int_scratch);
 
   void enable_friction_forces() {
     ffx.assign(size(), 0.0f), ffy.assign(size(), 0.0f), ffz.assign(size(), 0.0f);

@@ -107,8 +107,7 @@ void Engine::advance_swept_kicks() {
   auto none = [](SweepFindings&, std::size_t, std::size_t, std::size_t) {};
   if (!sweep_step<kKicks>(nullptr, none, /*finishes=*/false).drift.moved_far) return;
   // Stopped: every particle is kicked and drifted, and the forces are partial sums.
-  rebuild_list(step_);  // for this step's forces, computed anew
-  zero_forces(particles_, 0, particles_.size());
+  rebuild_list(step_);  // for this step's forces, computed anew from the zero it leaves
   compute_forces();
 }
 
