@@ -28,6 +28,15 @@ std::uint64_t run_memory_floor(const scene::Scene& scene);
 // its cgroup's memory.max less memory.current. nullopt where none of them is known.
 std::optional<std::uint64_t> memory_available();
 
+// Makes every block of 128 KiB or more a mapping of its own, returned to the system when freed
+// (glibc's mmap threshold, fixed). By default glibc raises that threshold to the size of each
+// large block freed, up to 32 MiB, so that a run's arrays (2.8 MB at N = 350000) came from the
+// heap, where freed ones stayed resident: the relaxation's engine, the old lists and the
+// builds' scratch had left 23 to 40 bytes a particle of holes on a run's peak. The engine
+// allocates nothing large while it steps, so the mappings cost no page faults there. Called
+// once, first thing in main; elsewhere than glibc it does nothing.
+void return_large_blocks_to_the_system();
+
 // This process's peak resident set so far, in bytes (getrusage).
 double peak_resident_bytes();
 

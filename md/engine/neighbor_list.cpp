@@ -247,9 +247,41 @@ void NeighborList::reserve_discarding(std::size_t entries) {
   // less than half (a lattice start has melted) gives the memory back.
   if (entries > capacity_ || 2 * entries < capacity_) {
     list_.reset();
-    list_ = std::make_unique_for_overwrite<std::int32_t[]>(entries);
+    list_.reset(static_cast<std::int32_t*>(std::malloc(entries * sizeof(std::int32_t))));
+    if (!list_) throw std::bad_alloc();
     capacity_ = entries;
   }
+}
+
+void NeighborList::grow_keeping(std::size_t entries) {
+  // realloc: a large block is a mapping of its own, which grows in place or is moved by its page
+  // tables, so the old and the new list are not both resident.
+  void* grown = std::realloc(list_.get(), entries * sizeof(std::int32_t));
+  if (!grown) throw std::bad_alloc();
+  (void)list_.release();
+  list_.reset(static_cast<std::int32_t*>(grown));
+  capacity_ = entries;
+}
+
+// Each block's region holds the block's head, and a block that outgrew its region has the rest,
+// its tail, in `tails`. The heads are moved to their places in an order in which none overwrites
+// a head still to move (blocks moving down in ascending order, then blocks moving up in
+// descending order), and then the tails after them.
+static void join_overflowed_blocks(std::int32_t* list, const std::vector<std::size_t>& region,
+                                   const std::vector<std::size_t>& used,
+                                   const std::vector<std::size_t>& block_end,
+                                   const std::vector<std::vector<std::int32_t>>& tails) {
+  const std::size_t blocks = used.size();
+  auto head = [&](std::size_t k) { return used[k] - tails[k].size(); };
+  auto move_head = [&](std::size_t k) {
+    std::memmove(list + block_end[k], list + region[k], head(k) * sizeof(std::int32_t));
+  };
+  for (std::size_t k = 0; k < blocks; ++k)
+    if (block_end[k] <= region[k]) move_head(k);
+  for (std::size_t k = blocks; k-- > 0;)
+    if (block_end[k] > region[k]) move_head(k);
+  for (std::size_t k = 0; k < blocks; ++k)
+    std::copy(tails[k].begin(), tails[k].end(), list + block_end[k] + head(k));
 }
 
 void NeighborList::fill(const Particles& p, const Box& box) {
@@ -257,9 +289,11 @@ void NeighborList::fill(const Particles& p, const Box& box) {
   // of one allocation, and the blocks are then moved together in block order, which is the
   // serial order whatever the thread count (so forces stay bitwise independent of it). A
   // region's room is its block's size at the last fill, or at the first fill a sample of its
-  // rows, with 2% to spare; a block that outgrows it continues in a buffer of its own (rare).
-  // The peak memory of a fill is then about the list itself: with a buffer per thread joined
-  // into a fresh list it had been three times that, at a lattice start 110 bytes/particle.
+  // rows, with 2% to spare; a block that outgrows it continues in a buffer of its own, its
+  // tail, which the join copies into a list grown in place (a tenth of the builds of a fluid
+  // that is still heating or cooling). The peak memory of a fill is then about the list itself
+  // and the tails: with a buffer per thread joined into a fresh list it had been three times
+  // that, at a lattice start 110 bytes/particle, and twice that where a block outgrew its room.
   const std::size_t n = p.size();
   const auto threads = static_cast<std::size_t>(omp_get_max_threads());
   const bool known = last_block_.size() == threads && offset_.size() == n + 1;
@@ -277,54 +311,55 @@ void NeighborList::fill(const Particles& p, const Box& box) {
                            list_range_ * list_range_,
                            n};
   std::vector<std::size_t> region(threads + 1, 0), used(threads, 0), block_end(threads + 1, 0);
-  std::vector<std::vector<std::int32_t>> overflow(threads);
+  std::vector<std::vector<std::int32_t>> tails(threads);
   bool overflowed = false;
   const int team = static_cast<int>(threads);  // the blocks above are sized for this team
+  auto room_for = [](std::size_t need) { return need + need / 50 + 1024; };
 #pragma omp parallel num_threads(team)
   {
     const auto t = static_cast<std::size_t>(omp_get_thread_num());
     const std::size_t lo = n * t / threads, hi = n * (t + 1) / threads;
     const std::size_t need = known ? last_block_[t] : sampled_need(in, lo, hi);
-    region[t + 1] = need + need / 50 + 1024;
+    region[t + 1] = room_for(need);
 #pragma omp barrier
 #pragma omp single
     {
       for (std::size_t k = 0; k < threads; ++k) region[k + 1] += region[k];
       reserve_discarding(region[threads]);
     }
-    std::int32_t* out = list_.get() + region[t];
-    std::size_t room = region[t + 1] - region[t], done = 0;
-    std::vector<std::int32_t>& spill = overflow[t];
+    std::int32_t* const head = list_.get() + region[t];
+    const std::size_t room = region[t + 1] - region[t];
+    std::size_t done = 0, head_size = 0;  // head_size: the entries before the tail
+    bool spilled = false;
+    std::vector<std::int32_t>& tail = tails[t];
     ScanState state;
     for (std::size_t i = lo; i < hi; ++i) {
       find_candidate_runs(static_cast<std::uint32_t>(grid_.cell_of[i]), identity, state);
       const std::size_t most = state.runs.candidates + 8;  // the scan writes up to 8 beyond
-      if (done + most > room) {
-        // The rest of the block goes to a buffer of its own, the part so far with it.
-        const bool first_spill = spill.empty();
-        spill.resize(std::max(2 * room, done + most));
-        if (first_spill) std::copy_n(out, done, spill.data());
-        out = spill.data(), room = spill.size();
+      if (!spilled && done + most > room) spilled = true, head_size = done;
+      std::int32_t* out = head + done;
+      if (spilled) {  // every row from here on, even one short enough for the room left
+        const std::size_t in_tail = done - head_size;
+        if (tail.size() < in_tail + most) tail.resize(std::max(2 * tail.size(), in_tail + most));
+        out = tail.data() + in_tail;
       }
-      done += scan_runs(in, i, state.runs, out + done);
+      done += scan_runs(in, i, state.runs, out);
       offset_[i + 1] = static_cast<std::uint32_t>(done);  // local for now
     }
     used[t] = done;
+    if (spilled) tail.resize(done - head_size);  // only the entries written
 #pragma omp barrier
 #pragma omp single
     {
+      std::size_t next_need = 0;
       for (std::size_t k = 0; k < threads; ++k) {
         block_end[k + 1] = block_end[k] + used[k];
-        overflowed = overflowed || !overflow[k].empty();
+        overflowed = overflowed || !tails[k].empty();
+        next_need += room_for(used[k]);
       }
-      if (overflowed) {
-        // Rare: a fresh list of the exact size, each block copied from its region or buffer.
-        auto joined = std::make_unique_for_overwrite<std::int32_t[]>(block_end[threads]);
-        for (std::size_t k = 0; k < threads; ++k)
-          std::copy_n(overflow[k].empty() ? list_.get() + region[k] : overflow[k].data(), used[k],
-                      joined.get() + block_end[k]);
-        list_ = std::move(joined);
-        capacity_ = block_end[threads];
+      if (overflowed) {  // grown to what the next build's regions will ask
+        if (block_end[threads] > capacity_) grow_keeping(next_need);
+        join_overflowed_blocks(list_.get(), region, used, block_end, tails);
       }
     }
     // Each block moved by its own thread (its rows stay in its cache for the force loop), in

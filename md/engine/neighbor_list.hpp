@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdlib>
 #include <memory>
 #include <vector>
 
@@ -87,6 +88,8 @@ class NeighborList {
   std::size_t sampled_need(const struct RangeScanInputs& in, std::size_t lo, std::size_t hi) const;
   // Room for `entries` entries; the old contents are not kept (a fill rewrites them).
   void reserve_discarding(std::size_t entries);
+  // Room for `entries` entries, more than now, keeping the contents.
+  void grow_keeping(std::size_t entries);
   // Calls visit(begin, end) for each run of candidate positions in `order` around a cell, in
   // the stencil's order; with skip_earlier, not for the runs of cells before it.
   template <class VisitRange>
@@ -101,7 +104,10 @@ class NeighborList {
   double list_range_;
   // Neighbours of i at [offset_[i], offset_[i+1]) of one allocation of capacity_ entries, of
   // which size_ are rows; allocated without zeroing (only pages written count as resident).
-  std::unique_ptr<std::int32_t[]> list_;
+  struct Free {
+    void operator()(std::int32_t* p) const { std::free(p); }
+  };
+  std::unique_ptr<std::int32_t, Free> list_;  // malloc'd, so that a fill can realloc it
   std::size_t capacity_ = 0, size_ = 0;
   std::vector<std::uint32_t> offset_;    // N * neighbours < 2^32 (N up to ~10^8 at phi = 0.74)
   std::vector<std::size_t> last_block_;  // entries of each thread's block at the last fill

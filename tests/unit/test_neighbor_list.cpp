@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "initial_state.hpp"
 #include "md_fixtures.hpp"
 #include "neighbor_list.hpp"
 
@@ -96,13 +97,13 @@ TEST(NeighborList, SmallBoxUsesOneCellAndStillFindsEveryPair) {
 
 // A fill sizes each thread's region from the last build; when the gas has grown much denser
 // since (here: the same particles squeezed into an eighth of the box), the blocks outgrow their
-// regions and continue in buffers of their own. The rows must still be exact, at one thread and
-// at two.
+// regions and continue in buffers of their own, and the list grows to hold them. The rows must
+// still be exact, at one thread, two and three.
 TEST(NeighborList, RowsStayExactWhenTheListOutgrowsItsRoom) {
-  for (const int threads : {1, 2}) {
+  for (const int threads : {1, 2, 3}) {
     omp_set_num_threads(threads);
-    const md::Box box(12.5);
-    md::Particles p = fixtures::random_gas(300, box, 1.01, 1.0, 5);
+    const md::Box box(18.0);
+    md::Particles p = fixtures::random_gas(3000, box, 1.01, 1.0, 5);
     md::NeighborList list(1.1, 0.15);
     list.rebuild(p, box);
     for (std::size_t i = 0; i < p.size(); ++i) p.x[i] *= 0.5, p.y[i] *= 0.5, p.z[i] *= 0.5;
@@ -110,6 +111,69 @@ TEST(NeighborList, RowsStayExactWhenTheListOutgrowsItsRoom) {
     expect_rows_are_exactly_the_pairs_in_range(p, box, list);
     list.rebuild(p, box);  // and again from the grown sizes, in place
     expect_rows_are_exactly_the_pairs_in_range(p, box, list);
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+// Threads whose blocks (rows in z order: the lower and the upper half) change places in density
+// between builds: first the lower half spread over three quarters of the box and the upper half
+// squeezed into the last quarter, then the other way round. At the second build the lower
+// blocks outgrow their room (sized from the last build) threefold and continue in their tails,
+// while the total still fits the allocation: the upper blocks must move up past their regions,
+// the highest first, before the tails land below them. The rows must be exact, and in the order
+// of a list built at one thread, entry for entry (the forces' bits follow that order).
+TEST(NeighborList, BlocksThatOutgrowTheirRoomMoveTheBlocksAfterThem) {
+  for (const int threads : {2, 3, 4}) {
+    omp_set_num_threads(threads);
+    const double L = 18.0;
+    const md::Box box(L);
+    md::Particles p = fixtures::random_gas(3000, box, 1.01, 1.0, 8);
+    md::NeighborList list(1.1, 0.15);
+    list.rebuild(p, box);
+    for (double& z : p.z) z = z < 0.5 * L ? 1.5 * z : 0.75 * L + 0.5 * (z - 0.5 * L);
+    list.rebuild(p, box);
+    for (double& z : p.z) z = z < 0.75 * L ? z / 3.0 : 0.25 * L + 3.0 * (z - 0.75 * L);
+    list.rebuild(p, box);
+    expect_rows_are_exactly_the_pairs_in_range(p, box, list);
+    omp_set_num_threads(1);
+    md::Particles same = p;
+    md::NeighborList serial(1.1, 0.15);
+    serial.rebuild(same, box);
+    ASSERT_EQ(list.size(), serial.size()) << threads << " threads";
+    ASSERT_EQ(list.rows(), serial.rows());
+    for (std::size_t i = 0; i <= p.size(); ++i)
+      ASSERT_EQ(list.offsets()[i], serial.offsets()[i]) << "row " << i << ", " << threads;
+    for (std::size_t e = 0; e < list.size(); ++e)
+      ASSERT_EQ(list.entries()[e], serial.entries()[e]) << "entry " << e << ", " << threads;
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+// Once a block has outgrown its room, the rest of its rows go to its tail, even a row short
+// enough to fit what is left of the room (a row's room is its candidates', which vary from cell
+// to cell): twenty jittered lattices squeezed in z by 6% to 25% between two builds, each list at
+// two threads entry for entry the list of one.
+TEST(NeighborList, RowsAfterABlockOutgrewItsRoomAllGoToItsTail) {
+  const md::Box box(34.0);  // 20000 particles: the regions' fixed 1024 to spare is 3% of one
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    omp_set_num_threads(2);
+    md::Particles p = md::fcc_lattice(20000, box, seed);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> jitter(-0.4, 0.4);
+    for (auto* a : {&p.x, &p.y, &p.z})
+      for (double& c : *a) c = std::clamp(c + jitter(rng), 0.0, std::nextafter(box.L, 0.0));
+    md::NeighborList list(1.1, 0.15);
+    list.rebuild(p, box);
+    const double squeeze = 0.75 + 0.01 * static_cast<double>(seed - 1);
+    for (double& z : p.z) z *= squeeze;
+    list.rebuild(p, box);
+    omp_set_num_threads(1);
+    md::Particles same = p;
+    md::NeighborList serial(1.1, 0.15);
+    serial.rebuild(same, box);
+    ASSERT_EQ(list.size(), serial.size()) << "seed " << seed;
+    for (std::size_t e = 0; e < list.size(); ++e)
+      ASSERT_EQ(list.entries()[e], serial.entries()[e]) << "entry " << e << ", seed " << seed;
   }
   omp_set_num_threads(omp_get_num_procs());
 }
