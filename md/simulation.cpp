@@ -121,8 +121,8 @@ void Simulation::write_checkpoint() const {
     const Particles& p = engine_->particles();
     write_pod(out, static_cast<std::uint64_t>(p.size()));
     for (auto* a : p.real_arrays()) write_doubles(out, *a);
-    for (auto* a : p.image_arrays()) write_doubles(out, std::vector<double>(a->begin(), a->end()));
-    write_doubles(out, std::vector<double>(p.tag.begin(), p.tag.end()));
+    for (auto* a : p.image_arrays()) write_int32s_as_doubles(out, *a);
+    write_int32s_as_doubles(out, p.tag);
     const NeighborList& list = engine_->neighbor_list();
     write_doubles(out, list.reference_x());
     write_doubles(out, list.reference_y());
@@ -131,6 +131,25 @@ void Simulation::write_checkpoint() const {
     write_pod(out, c.list_first_step);
     for (const auto& o : observers_) o->save(out);
   });
+}
+
+// Every array of n particles, and the tags a permutation of 0..n-1: the MSD and the frames
+// index by tag.
+static void require_whole_state(const Particles& p, std::size_t n, const std::string& path) {
+  bool whole = p.tag.size() == n;
+  for (const auto* a : p.real_arrays()) whole = whole && a->size() == n;
+  for (const auto* a : p.image_arrays()) whole = whole && a->size() == n;
+  std::vector<bool> seen(whole ? n : 0, false);
+  for (std::size_t i = 0; whole && i < n; ++i) {
+    const auto t = static_cast<std::size_t>(p.tag[i]);
+    whole = p.tag[i] >= 0 && t < n && !seen[t];
+    if (whole) seen[t] = true;
+  }
+  if (!whole)
+    throw io::IoError(
+        fmt::format("'{}' is corrupt: its particle arrays are not those of {} "
+                    "particles with distinct tags",
+                    path, n));
 }
 
 Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
@@ -167,13 +186,9 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
         fmt::format("'{}' holds {} particles, the scene {}", path, n, scene.system.particles));
   p.resize(n);
   for (auto* a : p.real_arrays()) read_doubles(in, *a);
-  std::vector<double> buffer;
-  for (auto* a : p.image_arrays()) {
-    read_doubles(in, buffer);
-    a->assign(buffer.begin(), buffer.end());
-  }
-  read_doubles(in, buffer);
-  p.tag.assign(buffer.begin(), buffer.end());
+  for (auto* a : p.image_arrays()) read_int32s_as_doubles(in, *a);
+  read_int32s_as_doubles(in, p.tag);
+  require_whole_state(p, n, path);
   read_doubles(in, saved.list_x);
   read_doubles(in, saved.list_y);
   read_doubles(in, saved.list_z);

@@ -15,8 +15,10 @@ namespace granular::io {
 
 void write_xyz(std::ostream& out, const md::Particles& p, const md::Box& box, double time,
                bool unwrapped) {
-  std::vector<std::size_t> by_tag(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) by_tag[static_cast<std::size_t>(p.tag[i])] = i;
+  // 4 bytes a particle, the frame's only copy of anything per particle (the tags are int32).
+  std::vector<std::uint32_t> by_tag(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    by_tag[static_cast<std::size_t>(p.tag[i])] = static_cast<std::uint32_t>(i);
   fmt::memory_buffer text;
   fmt::format_to(std::back_inserter(text),
                  "{}\nLattice=\"{} 0 0 0 {} 0 0 0 {}\" Properties=species:S:1:pos:R:3:velo:R:3 "

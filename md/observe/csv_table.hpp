@@ -35,6 +35,13 @@ void write_pod(std::ostream& out, const T& v);
 template <class T>
 void read_pod(std::istream& in, T& v);
 void write_doubles(std::ostream& out, const std::vector<double>& v);
+// A length beyond the bytes left in the stream is a corrupt checkpoint (io::IoError), not an
+// allocation that fails.
 void read_doubles(std::istream& in, std::vector<double>& v);
+// int32 arrays in the same format (a length, then doubles), converted a few thousand at a time:
+// a converted copy of a whole array had added 8 bytes a particle to a checkpoint's peak. A value
+// read back that is not an int32 is a corrupt checkpoint.
+void write_int32s_as_doubles(std::ostream& out, const std::vector<std::int32_t>& v);
+void read_int32s_as_doubles(std::istream& in, std::vector<std::int32_t>& v);
 
 }  // namespace granular::md

@@ -142,6 +142,47 @@ TEST(Reproducibility, ResumeFromACheckpointIsBitwiseIdentical) {
   expect_resume_is_bitwise(scene::parse_scene(kScene, "test"), "");
 }
 
+// A checkpoint whose tags are not a permutation (the MSD and the frames index by tag) or whose
+// array length runs past the file is refused as corrupt (io::IoError, exit 4), before anything
+// is indexed or allocated by it.
+TEST(Reproducibility, ACorruptCheckpointIsRefusedAsCorrupt) {
+  const scene::Scene s = scene::parse_scene(kScene, "test");
+  const std::string dir = fresh_dir("corrupt");
+  md::prepare_run_directory(dir, scene::to_toml(s));
+  {
+    md::Simulation first(s, dir);
+    first.run(nullptr);  // through the relaxation into production: a checkpoint at the end
+    first.write_checkpoint();
+  }
+  const std::string path = dir + "/checkpoint.bin", good = io::read_file(path);
+  const std::size_t n = 1500;
+  // magic, relaxing flag, five counters, two wall times, n; then nine double arrays and three
+  // of images, each a length and n values; then the tags' length.
+  const std::size_t tags_length = 8 + 8 + 5 * 8 + 2 * 8 + 8 + 12 * (8 + 8 * n);
+  std::uint64_t length = 0;
+  std::memcpy(&length, good.data() + tags_length, 8);
+  ASSERT_EQ(length, n) << "the layout above is the checkpoint's";
+  auto expect_corrupt = [&](std::string bytes, const char* what) {
+    io::write_file_atomically(path, bytes);
+    try {
+      md::Simulation::resume(s, dir);
+      ADD_FAILURE() << what << ": resumed";
+    } catch (const io::IoError& e) {
+      EXPECT_NE(std::string(e.what()).find("corrupt"), std::string::npos)
+          << what << ": " << e.what();
+    }
+  };
+  std::string twice = good;  // the first tag written over the second
+  std::memcpy(twice.data() + tags_length + 16, good.data() + tags_length + 8, 8);
+  expect_corrupt(twice, "a tag twice");
+  std::string long_array = good;
+  const std::uint64_t huge = 1ull << 33;
+  std::memcpy(long_array.data() + tags_length, &huge, 8);
+  expect_corrupt(long_array, "a length of 2^33");
+  io::write_file_atomically(path, good);
+  EXPECT_NO_THROW(md::Simulation::resume(s, dir));
+}
+
 // The same without friction and heating, where the engine fuses half-kicks between events: the
 // stop at step 1237 falls between observer samples, and the checkpoint holds whole-step
 // velocities.
