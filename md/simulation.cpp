@@ -192,6 +192,12 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   read_doubles(in, saved.list_x);
   read_doubles(in, saved.list_y);
   read_doubles(in, saved.list_z);
+  for (const auto* a : {&saved.list_x, &saved.list_y, &saved.list_z})
+    if (a->size() != n)
+      throw io::IoError(
+          fmt::format("'{}' is corrupt: the list's reference positions are not "
+                      "those of {} particles",
+                      path, n));
   read_pod(in, saved.counters.list_skin);
   read_pod(in, saved.counters.list_first_step);
   const Box box(scene.box_length());

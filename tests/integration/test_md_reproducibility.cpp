@@ -142,9 +142,9 @@ TEST(Reproducibility, ResumeFromACheckpointIsBitwiseIdentical) {
   expect_resume_is_bitwise(scene::parse_scene(kScene, "test"), "");
 }
 
-// A checkpoint whose tags are not a permutation (the MSD and the frames index by tag) or whose
-// array length runs past the file is refused as corrupt (io::IoError, exit 4), before anything
-// is indexed or allocated by it.
+// A checkpoint whose tags are not a permutation (the MSD and the frames index by tag), whose
+// array length runs past the file, or whose list positions are not n is refused as corrupt
+// (io::IoError, exit 4), before anything is indexed or allocated by it.
 TEST(Reproducibility, ACorruptCheckpointIsRefusedAsCorrupt) {
   const scene::Scene s = scene::parse_scene(kScene, "test");
   const std::string dir = fresh_dir("corrupt");
@@ -179,6 +179,10 @@ TEST(Reproducibility, ACorruptCheckpointIsRefusedAsCorrupt) {
   const std::uint64_t huge = 1ull << 33;
   std::memcpy(long_array.data() + tags_length, &huge, 8);
   expect_corrupt(long_array, "a length of 2^33");
+  std::string short_list = good;  // the list's first reference array one position short
+  const std::uint64_t fewer = n - 1;
+  std::memcpy(short_list.data() + tags_length + 8 + 8 * n, &fewer, 8);
+  expect_corrupt(short_list, "a reference array of n - 1");
   io::write_file_atomically(path, good);
   EXPECT_NO_THROW(md::Simulation::resume(s, dir));
 }
