@@ -15,7 +15,6 @@
 
 int main(int argc, char** argv) {
   using namespace granular;
-  md::return_large_blocks_to_the_system();
   CLI::App cli{"granular: frictional granular fluids heated by white noise"};
   cli.require_subcommand(1);
   std::map<std::string, app::Command> commands;

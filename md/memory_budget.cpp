@@ -2,10 +2,6 @@
 
 #include <sys/resource.h>
 
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
-
 #include <algorithm>
 #include <cstdint>
 #include <fstream>
@@ -68,14 +64,6 @@ std::optional<std::uint64_t> memory_available() {
     take(*max > used ? *max - used : 0);
   }
   return least;
-}
-
-void return_large_blocks_to_the_system() {
-#if defined(__GLIBC__)
-  // Setting the threshold at all turns its dynamic raising off (mallopt(3)); 128 KiB is its
-  // starting value.
-  mallopt(M_MMAP_THRESHOLD, 128 * 1024);
-#endif
 }
 
 double peak_resident_bytes() {

@@ -18,24 +18,15 @@ namespace granular::md {
 // (Particles: nine doubles and four int32 a grain), the list's reference positions (three
 // doubles), its offsets and each grain's cell (one uint32 each): 120 bytes a grain; with the
 // friction's books their float parts (12), with the MSD its origins (24). A run at N = 350000
-// peaks at 190 to 250 bytes a grain (README, "Peak memory"): the list's entries, a list build's
-// scratch and the process's own few MB come on top, so a scene between the floor and its peak
-// can still be killed by the kernel.
+// peaks at 160 to 215 bytes a grain (README, "Peak memory"): the list's entries, the build's
+// order and cell starts, a frame's inverse of the tags and the process's own 7 MB of libraries
+// come on top, so a scene between the floor and its peak can still be killed by the kernel.
 std::uint64_t run_memory_floor(const scene::Scene& scene);
 
 // The bytes this process may still take: the least of the machine's MemAvailable
 // (/proc/meminfo), the address-space limit (ulimit -v) less what the process maps already, and
 // its cgroup's memory.max less memory.current. nullopt where none of them is known.
 std::optional<std::uint64_t> memory_available();
-
-// Makes every block of 128 KiB or more a mapping of its own, returned to the system when freed
-// (glibc's mmap threshold, fixed). By default glibc raises that threshold to the size of each
-// large block freed, up to 32 MiB, so that a run's arrays (2.8 MB at N = 350000) came from the
-// heap, where freed ones stayed resident: the relaxation's engine, the old lists and the
-// builds' scratch had left 23 to 40 bytes a particle of holes on a run's peak. The engine
-// allocates nothing large while it steps, so the mappings cost no page faults there. Called
-// once, first thing in main; elsewhere than glibc it does nothing.
-void return_large_blocks_to_the_system();
 
 // This process's peak resident set so far, in bytes (getrusage).
 double peak_resident_bytes();

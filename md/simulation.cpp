@@ -11,6 +11,7 @@
 
 #include "ars_blocks.hpp"
 #include "atomic_file.hpp"
+#include "free_memory.hpp"
 #include "heating_group.hpp"
 #include "initial_state.hpp"
 #include "memory_budget.hpp"
@@ -89,6 +90,7 @@ void Simulation::finish_relaxation() {
   // set the run's peak memory (298 bytes a particle at N = 350000 against 184 for one engine).
   const Box box = engine_->box();
   Particles relaxed = relaxed_state(Engine::release_particles(std::move(engine_)));
+  return_free_memory();  // its pages, before the production engine's come
   engine_ = std::make_unique<Engine>(std::move(relaxed), box, physics_of(scene_));
   relaxing_ = false;
   observers_ = make_observers(scene_, *engine_, run_dir_);
@@ -131,6 +133,7 @@ void Simulation::write_checkpoint() const {
     write_pod(out, c.list_first_step);
     for (const auto& o : observers_) o->save(out);
   });
+  return_free_memory();  // the writer's buffer
 }
 
 // Every array of n particles, and the tags a permutation of 0..n-1: the MSD and the frames

@@ -1,5 +1,6 @@
 #include "neighbor_list.hpp"
 
+#include "free_memory.hpp"
 #include "range_scan.hpp"
 
 #include <algorithm>
@@ -42,16 +43,9 @@ void NeighborList::set_skin(double skin) {
   list_range_ = range;
 }
 
-void NeighborList::bin(const Particles& p, const Box& box) {
+void NeighborList::assign_cells(const Particles& p) {
   const std::size_t n = p.size();
-  // Fewer than three cells per side would make the 27-cell stencil visit a cell twice.
-  int per_side = static_cast<int>(std::floor(box.L / list_range_));
-  if (per_side < 3) per_side = 1;
-  grid_.per_side = per_side;
-  grid_.inv_width = per_side / box.L;
-  const std::size_t cells = static_cast<std::size_t>(per_side) * per_side * per_side;
-  grid_.cell_of.resize(n);
-  grid_.start.assign(cells + 1, 0);
+  const int per_side = grid_.per_side;
   const double inv_width = grid_.inv_width;
   auto cell_index = [per_side, inv_width](double c) {
     return std::min(per_side - 1, static_cast<int>(c * inv_width));
@@ -61,6 +55,22 @@ void NeighborList::bin(const Particles& p, const Box& box) {
   for (std::size_t i = 0; i < n; ++i)
     cell_of[i] =
         (cell_index(p.z[i]) * per_side + cell_index(p.y[i])) * per_side + cell_index(p.x[i]);
+}
+
+void NeighborList::bin(const Particles& p, const Box& box) {
+  const std::size_t n = p.size();
+  // Fewer than three cells per side would make the 27-cell stencil visit a cell twice.
+  int per_side = static_cast<int>(std::floor(box.L / list_range_));
+  if (per_side < 3) per_side = 1;
+  grid_.per_side = per_side;
+  grid_.inv_width = per_side / box.L;
+  const std::size_t cells = static_cast<std::size_t>(per_side) * per_side * per_side;
+  grid_.cell_of.resize(n);
+  const std::size_t had_room_for = grid_.start.capacity();
+  grid_.start.assign(cells + 1, 0);
+  if (grid_.start.capacity() != had_room_for) return_free_memory();  // a skin that shrank the cells
+  assign_cells(p);
+  const std::int32_t* cell_of = grid_.cell_of.data();
   std::uint32_t* start = grid_.start.data();
   for (std::size_t i = 0; i < n; ++i) ++start[cell_of[i] + 1];
   for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
@@ -95,16 +105,12 @@ void NeighborList::rebuild(Particles& p, const Box& box) {
   bin(p, box);
   // The counting sort by cell: now particle k lives in cell order. The forces, computed anew
   // after a build, come back zero; the cells' memory is the images' and tags' scratch, and the
-  // cells are then written from the starts (as fast as gathering them, 0.29 ms of a build at
-  // phi = 0.10, N = 32000, one thread). The order is then the identity, which the fill is told
-  // instead of reading; its memory is kept for the next build.
+  // cells are then computed again from the sorted positions (a loop over the starts' ranges,
+  // 2.7 cells a particle at phi = 0.10, each range's length a branch, had cost five times the
+  // gather it replaced, 1.5% of a run's samples at N = 32000). The order is then the identity,
+  // which the fill is told instead of reading; its memory is kept for the next build.
   p.reorder_discarding_forces(grid_.order, grid_.cell_of);
-  const std::uint32_t* start = grid_.start.data();
-  std::int32_t* __restrict cell_of = grid_.cell_of.data();
-  const auto cells = static_cast<std::int32_t>(grid_.start.size() - 1);
-#pragma omp parallel for schedule(static) if (n >= kParallelPassFrom)
-  for (std::int32_t c = 0; c < cells; ++c)
-    for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) cell_of[k] = c;
+  assign_cells(p);
   grid_.order_is_identity = true;
   fill(p, box);
 }
@@ -247,6 +253,7 @@ void NeighborList::reserve_discarding(std::size_t entries) {
   // less than half (a lattice start has melted) gives the memory back.
   if (entries > capacity_ || 2 * entries < capacity_) {
     list_.reset();
+    return_free_memory();  // free_memory.hpp
     list_.reset(static_cast<std::int32_t*>(std::malloc(entries * sizeof(std::int32_t))));
     if (!list_) throw std::bad_alloc();
     capacity_ = entries;
@@ -374,6 +381,10 @@ void NeighborList::fill(const Particles& p, const Box& box) {
     }
     for (std::size_t i = lo; i < hi; ++i)
       offset_[i + 1] += static_cast<std::uint32_t>(block_end[t]);
+  }
+  if (overflowed) {  // the tails', and the old list's where the list grew elsewhere
+    tails = {};
+    return_free_memory();
   }
   require_list_offsets_fit(block_end[threads]);  // before a wrapped offset is read
   size_ = block_end[threads];

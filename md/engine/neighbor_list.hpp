@@ -81,6 +81,7 @@ class NeighborList {
     // Each particle's cell; int32 like the images and tags, whose reordering uses its memory.
     std::vector<std::int32_t> cell_of;
   };
+  void assign_cells(const Particles& p);  // each particle's cell, on the grid bin() sized
   void bin(const Particles& p, const Box& box);
   void fill(const Particles& p, const Box& box);  // compressed rows, one scan per thread
   void divide_into_slabs(std::size_t n, bool cell_order);

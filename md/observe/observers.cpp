@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "atomic_file.hpp"
+#include "free_memory.hpp"
 #include "reduction.hpp"
 #include "sonine.hpp"
 #include "xyz.hpp"
@@ -207,6 +208,7 @@ class TrajectoryObserver final : public Observer {
     io::write_file_atomically(
         fmt::format("{}/frames/frame_{:010d}.xyz", dir_, e.step_count()),
         [&e](std::ostream& out) { io::write_xyz(out, e.particles(), e.box(), e.time(), true); });
+    return_free_memory();  // the frame's inverse of the tags, and the writer's buffer
   }
   void write(const std::string&) const override {}
   void save(std::ostream&) const override {}

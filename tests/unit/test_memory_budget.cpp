@@ -13,6 +13,7 @@
 
 #include "atomic_file.hpp"
 #include "engine.hpp"
+#include "free_memory.hpp"
 #include "initial_state.hpp"
 #include "memory_budget.hpp"
 #include "scene.hpp"
@@ -48,22 +49,21 @@ std::string contents(const std::string& path) {
 
 }  // namespace
 
-// A large block freed goes back to the system at once, the second time as the first. With
-// glibc's default, the first free raised the mmap threshold to the block's size, so the second
-// block came from the heap and stayed resident after its free: the holes that the relaxation's
-// engine and the list builds' scratch had left on a run's peak. (ASan's allocator keeps freed
-// blocks in quarantine: nothing to measure there.)
+// A large block freed goes back to the system once return_free_memory runs, the second time as
+// the first. After the first free glibc serves a block of that size from the heap, where a freed
+// one stays resident: the holes that the relaxation's engine and the frames had left on a run's
+// peak. (ASan's allocator keeps freed blocks in quarantine: nothing to measure there.)
 TEST(MemoryBudget, AFreedLargeBlockLeavesTheResidentSet) {
 #if defined(__SANITIZE_ADDRESS__)
   GTEST_SKIP() << "ASan quarantines freed blocks";
 #endif
-  md::return_large_blocks_to_the_system();
   constexpr std::size_t kBytes = 16 << 20;
   for (int round = 0; round < 2; ++round) {
     auto block = std::make_unique_for_overwrite<char[]>(kBytes);
     std::memset(block.get(), 1, kBytes);
     const double held = resident_bytes();
     block.reset();
+    md::return_free_memory();
     // Other threads of the test may touch a few pages meanwhile: half the block is the margin.
     EXPECT_LT(resident_bytes(), held - 0.5 * kBytes) << "round " << round;
   }
