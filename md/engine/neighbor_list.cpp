@@ -261,8 +261,9 @@ void NeighborList::reserve_discarding(std::size_t entries) {
 }
 
 void NeighborList::grow_keeping(std::size_t entries) {
-  // realloc: a large block is a mapping of its own, which grows in place or is moved by its page
-  // tables, so the old and the new list are not both resident.
+  // realloc: where the block is a mapping of its own, or free heap follows it, it grows in place
+  // or moves by its page tables; otherwise it is copied, the only case in which two lists are
+  // resident at once (the fill trims the old one's pages afterwards).
   void* grown = std::realloc(list_.get(), entries * sizeof(std::int32_t));
   if (!grown) throw std::bad_alloc();
   (void)list_.release();
@@ -297,10 +298,10 @@ void NeighborList::fill(const Particles& p, const Box& box) {
   // serial order whatever the thread count (so forces stay bitwise independent of it). A
   // region's room is its block's size at the last fill, or at the first fill a sample of its
   // rows, with 2% to spare; a block that outgrows it continues in a buffer of its own, its
-  // tail, which the join copies into a list grown in place (a tenth of the builds of a fluid
-  // that is still heating or cooling). The peak memory of a fill is then about the list itself
-  // and the tails: with a buffer per thread joined into a fresh list it had been three times
-  // that, at a lattice start 110 bytes/particle, and twice that where a block outgrew its room.
+  // tail, which the join copies after the blocks (the list realloc'd where the total outgrew it;
+  // a tenth of the builds of a fluid that is still heating or cooling). The peak memory of a
+  // fill is then about the list itself and the tails: with a buffer per thread joined into a
+  // fresh list it had been three times that, at a lattice start 110 bytes/particle.
   const std::size_t n = p.size();
   const auto threads = static_cast<std::size_t>(omp_get_max_threads());
   const bool known = last_block_.size() == threads && offset_.size() == n + 1;
