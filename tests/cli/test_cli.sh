@@ -140,7 +140,7 @@ check "and prints the summary table" grep -q "final temperature T" out.txt
 
 # The paper's N with every observable, a checkpoint and frames: the run's peak memory (its
 # summary's, from getrusage) stays within 300 bytes a particle. One engine, the observers' MSD
-# origins and the process hold about 240 at phi 0.10 (README, "Peak memory"); a second copy of
+# origins and the process hold about 200 at phi 0.10 (README, "Peak memory"); a second copy of
 # the particle arrays (88 bytes a particle), as the relaxation's engine beside the production
 # one and the checkpoint built in memory had each added, would pass it (the two had made 726).
 cat > paper_n.toml <<'TOML'
