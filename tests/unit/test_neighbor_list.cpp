@@ -178,6 +178,46 @@ TEST(NeighborList, RowsAfterABlockOutgrewItsRoomAllGoToItsTail) {
   omp_set_num_threads(omp_get_num_procs());
 }
 
+// A rebuild sorts the particles by cell, carrying each one's position, velocity, images and tag
+// to its new slot, and returns the forces and friction parts zero (their memory was the sort's
+// scratch; every caller computes them anew).
+TEST(NeighborList, ARebuildCarriesTheStateAndZeroesTheForces) {
+  const md::Box box(12.5);
+  md::Particles p = fixtures::random_gas(900, box, 1.01, 1.0, 4);
+  p.enable_friction_forces();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.fx[i] = 1.0 + i, p.fy[i] = 2.0 + i, p.fz[i] = 3.0 + i;
+    p.ffx[i] = p.ffy[i] = p.ffz[i] = 0.5f;
+    p.ix[i] = static_cast<std::int32_t>(i % 5) - 2, p.iy[i] = 7,
+    p.iz[i] = -static_cast<std::int32_t>(i);
+  }
+  const md::Particles before = p;
+  md::NeighborList list(1.1, 0.15);
+  list.rebuild(p, box);
+  std::size_t moved = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const auto i = static_cast<std::size_t>(p.tag[k]);  // fixtures tag particle i as i
+    ASSERT_LT(i, before.size());
+    moved += i != k;
+    EXPECT_EQ(p.x[k], before.x[i]);
+    EXPECT_EQ(p.y[k], before.y[i]);
+    EXPECT_EQ(p.z[k], before.z[i]);
+    EXPECT_EQ(p.vx[k], before.vx[i]);
+    EXPECT_EQ(p.vy[k], before.vy[i]);
+    EXPECT_EQ(p.vz[k], before.vz[i]);
+    EXPECT_EQ(p.ix[k], before.ix[i]);
+    EXPECT_EQ(p.iy[k], before.iy[i]);
+    EXPECT_EQ(p.iz[k], before.iz[i]);
+    EXPECT_EQ(p.fx[k], 0.0);
+    EXPECT_EQ(p.fy[k], 0.0);
+    EXPECT_EQ(p.fz[k], 0.0);
+    EXPECT_EQ(p.ffx[k], 0.0f);
+    EXPECT_EQ(p.ffy[k], 0.0f);
+    EXPECT_EQ(p.ffz[k], 0.0f);
+  }
+  EXPECT_GT(moved, p.size() / 2) << "the sort moved too few particles to test anything";
+}
+
 // The force loop's phases are race-free only if a slab's rows reach no further than the next
 // slab (slab 0 also the last): checked for every stored pair, at box sizes whose layer counts
 // leave each remainder modulo three, and the slabs must tile the rows.
