@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "dsmc.hpp"
 #include "exit_codes.hpp"
+#include "memory_budget.hpp"
 #include "plot.hpp"
 #include "sonine.hpp"
 
@@ -114,6 +115,10 @@ Command add_dsmc_command(CLI::App& cli) {
     kinetic::DsmcParams p = params_of(s);
     const std::string dir =
         opt->out.empty() ? "runs/" + scene_stem(opt->scene) + "-dsmc" : opt->out;
+    // Before the output directory is touched: a run too large for the machine is refused by
+    // name, exit 5, not started to fail at its allocation (or be killed by the kernel).
+    md::require_fits("[dsmc] particles", p.particles, "molecule", kinetic::dsmc_memory_floor(p),
+                     md::memory_available());
     if (opt->rule == "frictional") {
       if (!opt->sweep.empty()) throw std::invalid_argument("--sweep-e goes with --rule ihs");
       const kinetic::FrictionalPair pair =

@@ -354,6 +354,11 @@ DsmcResult run_dsmc(const DsmcParams& p, const InelasticHardSpheres& rule) {
   return run_loop(p, rule);
 }
 
+std::uint64_t dsmc_memory_floor(const DsmcParams& p) {
+  const auto molecules = static_cast<std::uint64_t>(std::max<std::int64_t>(0, p.particles));
+  return molecules * (sizeof(Molecule) + (p.track_displacements ? sizeof(Vec) : 0));
+}
+
 DsmcResult run_dsmc(const DsmcParams& p, const CollisionMap& map) {
   return run_loop(p, map);
 }

@@ -87,6 +87,11 @@ struct InelasticHardSpheres {
 
 DsmcResult run_dsmc(const DsmcParams& p, const InelasticHardSpheres& rule);
 
+// The bytes a run of p surely holds: its molecules (32 bytes each) and, where they are tracked,
+// their displacements (24 more). `granular dsmc` compares it with what the process may still
+// take before it writes anything.
+std::uint64_t dsmc_memory_floor(const DsmcParams& p);
+
 // The frictional gas itself: every collision is the exact binary frictional collision, from the
 // tabulated map (cross-section pi R2^2, acceptance g / g_max, impact parameter b ~ b db). The
 // mean free time and the collision rate then refer to the diameter R2; the predicted loss rate is

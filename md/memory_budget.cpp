@@ -72,17 +72,23 @@ double peak_resident_bytes() {
   return static_cast<double>(usage.ru_maxrss) * 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
-void require_memory_for(const scene::Scene& scene, std::optional<std::uint64_t> available) {
-  const std::uint64_t need = run_memory_floor(scene);
+void require_fits(const std::string& field, std::int64_t count, const std::string& item,
+                  std::uint64_t need, std::optional<std::uint64_t> available) {
   if (!available || need <= *available) return;
   const double gib = 1024.0 * 1024.0 * 1024.0;
-  const std::uint64_t per_particle = need / static_cast<std::uint64_t>(scene.system.particles);
+  const std::uint64_t per_item =
+      need / static_cast<std::uint64_t>(std::max<std::int64_t>(1, count));
   throw InsufficientMemory(fmt::format(
-      "[system] particles = {}: the run needs at least {:.3g} GiB ({} bytes a particle), more "
-      "than the {:.3g} GiB this process may still use (the least of MemAvailable, ulimit -v and "
-      "the cgroup's memory.max); no more than {} particles can fit, and likely fewer",
-      scene.system.particles, need / gib, per_particle, *available / gib,
-      *available / per_particle));
+      "{} = {}: the run needs at least {:.3g} GiB ({} bytes a {}), more than the {:.3g} GiB this "
+      "process may still use (the least of MemAvailable, ulimit -v and the cgroup's "
+      "memory.max); no more than {} {}s can fit, and likely fewer",
+      field, count, need / gib, per_item, item, *available / gib,
+      *available / std::max<std::uint64_t>(1, per_item), item));
+}
+
+void require_memory_for(const scene::Scene& scene, std::optional<std::uint64_t> available) {
+  require_fits("[system] particles", scene.system.particles, "particle", run_memory_floor(scene),
+               available);
 }
 
 }  // namespace granular::md

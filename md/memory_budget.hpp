@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 #include "scene.hpp"
 
@@ -38,8 +39,11 @@ class InsufficientMemory : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Throws InsufficientMemory where run_memory_floor(scene) exceeds `available` (nothing is
-// checked where it is nullopt).
+// Throws InsufficientMemory where `need` bytes for `count` items (the scene's `field`, items
+// called `item`) exceed `available` (nothing is checked where it is nullopt).
+void require_fits(const std::string& field, std::int64_t count, const std::string& item,
+                  std::uint64_t need, std::optional<std::uint64_t> available);
+// The same for a run of the scene: run_memory_floor(scene) for its particles.
 void require_memory_for(const scene::Scene& scene, std::optional<std::uint64_t> available);
 
 }  // namespace granular::md

@@ -36,14 +36,17 @@ expect_exit 2 "an unreadable scene is rejected" -- "$granular" run missing.toml 
 check "nothing is created for an unreadable scene" test ! -e missing_run
 # More particles than the process may allocate (ulimit -v 1 GB; 2e8 particles need over 20 GB):
 # refused before anything is written, with exit 5 and what the run needs, not started to be
-# killed by the kernel later. An allocation that fails all the same (DSMC's 2e9 molecules) is
-# exit 5 as well, not an abort.
+# killed by the kernel later; DSMC's 2e9 molecules (64 GB) likewise. An allocation that fails
+# all the same (the SDE's 2e9 walkers) is exit 5 as well, not an abort.
 sed 's/^particles = .*/particles = 200000000/' scene.toml > huge.toml
 expect_exit 5 "a run too large to fit is refused" -- bash -c 'ulimit -v 1000000 && exec "$0" run huge.toml -o huge_run' "$granular"
 check "the message names the field, the value and what it needs" grep -q "granular: out of memory: \[system\] particles = 200000000: the run needs at least" err.txt
 check "nothing is created for a run that cannot fit" test ! -e huge_run
 printf '[dsmc]\nparticles = 2000000000\n' | cat scene.toml - > huge_dsmc.toml
-expect_exit 5 "an allocation that fails is a clear error" -- bash -c 'ulimit -v 1000000 && exec "$0" dsmc huge_dsmc.toml -o huge_dsmc' "$granular"
+expect_exit 5 "a DSMC too large to fit is refused" -- bash -c 'ulimit -v 1000000 && exec "$0" dsmc huge_dsmc.toml -o huge_dsmc' "$granular"
+check "the message names the field and the value" grep -q "granular: out of memory: \[dsmc\] particles = 2000000000: the run needs at least" err.txt
+check "nothing is created for a DSMC that cannot fit" test ! -e huge_dsmc
+expect_exit 5 "an allocation that fails is a clear error" -- bash -c 'ulimit -v 1000000 && exec "$0" sde --walkers 2000000000 -o huge_sde' "$granular"
 check "the message says out of memory" grep -q "granular: out of memory: the job needs more" err.txt
 mkdir foreign && echo keep > foreign/notes.txt
 expect_exit 4 "a foreign output directory is refused" -- "$granular" run scene.toml -o foreign

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "atomic_file.hpp"
+#include "dsmc.hpp"
 #include "engine.hpp"
 #include "free_memory.hpp"
 #include "initial_state.hpp"
@@ -93,6 +94,23 @@ TEST(MemoryBudget, AnEngineHoldsAtLeastTheFloor) {
 
 // A scene whose floor passes what the process may use is refused with the field, the value and
 // both sizes; one that fits, or where nothing is known of the limits, is not.
+// The same for DSMC: a heated gas of 300000 molecules with their displacements tracked raises
+// the process's peak by at least the floor that `granular dsmc` checks before it writes
+// anything (each test runs in a process of its own under ctest, so the peak before is small).
+TEST(MemoryBudget, ADsmcHoldsAtLeastItsFloor) {
+  kinetic::DsmcParams p;
+  p.particles = 300000;
+  p.xi = 1.0;
+  p.kicks.uniform = true;  // displacements need kicks every step
+  p.track_displacements = true;
+  p.time = 0.6, p.burn_in = 0.1, p.sample_every = 0.01;  // 50 samples: 20 blocks need 40
+  const double before = md::peak_resident_bytes();
+  kinetic::run_dsmc(p, kinetic::InelasticHardSpheres{0.9});
+  EXPECT_GE(md::peak_resident_bytes() - before, static_cast<double>(kinetic::dsmc_memory_floor(p)))
+      << "floor " << kinetic::dsmc_memory_floor(p) << " bytes";
+  EXPECT_EQ(kinetic::dsmc_memory_floor(p), 300000u * 56u);
+}
+
 TEST(MemoryBudget, ARunThatCannotFitIsRefusedByName) {
   const scene::Scene s = scene_of(200000000, true, true);
   const std::uint64_t floor = md::run_memory_floor(s);
