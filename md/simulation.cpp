@@ -136,12 +136,17 @@ void Simulation::write_checkpoint() const {
   return_free_memory();  // the writer's buffer
 }
 
-// Every array of n particles, and the tags a permutation of 0..n-1: the MSD and the frames
-// index by tag.
-static void require_whole_state(const Particles& p, std::size_t n, const std::string& path) {
+// Every array of n particles, the list's reference positions among them, and the tags a
+// permutation of 0..n-1: the MSD and the frames index by tag, and Engine::restore swaps the
+// reference positions with the positions.
+static void require_whole_state(const Engine::Saved& saved, std::size_t n,
+                                const std::string& path) {
+  const Particles& p = saved.particles;
   bool whole = p.tag.size() == n;
   for (const auto* a : p.real_arrays()) whole = whole && a->size() == n;
   for (const auto* a : p.image_arrays()) whole = whole && a->size() == n;
+  for (const auto* a : {&saved.list_x, &saved.list_y, &saved.list_z})
+    whole = whole && a->size() == n;
   std::vector<bool> seen(whole ? n : 0, false);
   for (std::size_t i = 0; whole && i < n; ++i) {
     const auto t = static_cast<std::size_t>(p.tag[i]);
@@ -149,10 +154,8 @@ static void require_whole_state(const Particles& p, std::size_t n, const std::st
     if (whole) seen[t] = true;
   }
   if (!whole)
-    throw io::IoError(
-        fmt::format("'{}' is corrupt: its particle arrays are not those of {} "
-                    "particles with distinct tags",
-                    path, n));
+    throw io::IoError(fmt::format(
+        "'{}' is corrupt: its arrays are not those of {} particles with distinct tags", path, n));
 }
 
 Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
@@ -191,16 +194,10 @@ Simulation Simulation::resume(const scene::Scene& scene, std::string run_dir) {
   for (auto* a : p.real_arrays()) read_doubles(in, *a);
   for (auto* a : p.image_arrays()) read_int32s_as_doubles(in, *a);
   read_int32s_as_doubles(in, p.tag);
-  require_whole_state(p, n, path);
   read_doubles(in, saved.list_x);
   read_doubles(in, saved.list_y);
   read_doubles(in, saved.list_z);
-  for (const auto* a : {&saved.list_x, &saved.list_y, &saved.list_z})
-    if (a->size() != n)
-      throw io::IoError(
-          fmt::format("'{}' is corrupt: the list's reference positions are not "
-                      "those of {} particles",
-                      path, n));
+  require_whole_state(saved, n, path);
   read_pod(in, saved.counters.list_skin);
   read_pod(in, saved.counters.list_first_step);
   const Box box(scene.box_length());
