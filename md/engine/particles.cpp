@@ -12,21 +12,6 @@ static void apply_order(std::vector<T>& a, const std::vector<std::uint32_t>& ord
   a.swap(scratch);
 }
 
-void Particles::permute(const std::vector<std::uint32_t>& order) {
-  // One scratch array per element type, reused: the peak is one array more than the state.
-  std::vector<double> real_scratch(size());
-  std::vector<std::int32_t> int_scratch(size());
-  std::vector<float> float_scratch(has_friction_forces() ? size() : 0);
-  // In parallel: every list build sorts, and done serially it held the second thread idle.
-#pragma omp parallel if (size() >= kParallelPassFrom)
-  {
-    for (auto* a : real_arrays()) apply_order(*a, order, real_scratch);
-    for (auto* a : image_arrays()) apply_order(*a, order, int_scratch);
-    for (auto* a : friction_arrays()) apply_order(*a, order, float_scratch);
-    apply_order(tag, order, int_scratch);
-  }
-}
-
 void Particles::reorder_discarding_forces(const std::vector<std::uint32_t>& order,
                                           std::vector<std::int32_t>& int_scratch) {
   const std::size_t n = size();

@@ -41,13 +41,11 @@ struct Particles {
     for (std::size_t i = 0; i < n; ++i) tag[i] = static_cast<std::int32_t>(i);
   }
 
-  // Reorders every array so that new slot k holds old particle order[k].
-  void permute(const std::vector<std::uint32_t>& order);
-  // The same for a list build, which computes the forces anew: positions, velocities, images and
-  // tags are reordered, and the forces and friction parts come back zero. The gathers' scratch
-  // is the forces' memory and `int_scratch` (size() entries, whose contents are lost), so that a
-  // build holds no array beyond the state: scratch arrays of each element type had added 16
-  // bytes a particle to a run's peak.
+  // Reorders the particles for a list build, which computes the forces anew: new slot k holds
+  // old particle order[k]'s position, velocity, images and tag, and the forces and friction
+  // parts come back zero. The gathers' scratch is the forces' memory and `int_scratch` (size()
+  // entries, whose contents are lost), so that a build holds no array beyond the state: scratch
+  // arrays of each element type had added 16 bytes a particle to a run's peak.
   void reorder_discarding_forces(const std::vector<std::uint32_t>& order,
                                  std::vector<std::int32_t>& int_scratch);
 

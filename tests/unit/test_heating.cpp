@@ -71,10 +71,8 @@ TEST(Heating, CentreOfMassVelocityIsZeroAfterEveryStep) {
 // removed afterwards is summed in slot order, so the two agree to rounding, not bitwise; runs
 // stay bitwise reproducible because the slot order itself is deterministic.)
 TEST(Heating, NoiseFollowsTagsNotMemoryOrder) {
-  md::Particles a(50), b(50);
-  std::vector<std::uint32_t> reversed(50);
-  for (std::uint32_t k = 0; k < 50; ++k) reversed[k] = 49 - k;
-  b.permute(reversed);
+  md::Particles a(50), b(50);  // b: a's particles (all at rest) in reversed slots
+  for (std::int32_t k = 0; k < 50; ++k) b.tag[static_cast<std::size_t>(k)] = 49 - k;
   md::WhiteNoiseHeating(0.3, 0.01, 9).apply(a, 5);
   md::WhiteNoiseHeating(0.3, 0.01, 9).apply(b, 5);
   for (std::size_t k = 0; k < 50; ++k) EXPECT_NEAR(a.vx[k], b.vx[49 - k], 1e-16);
